@@ -1,0 +1,50 @@
+"""Exception types raised by :mod:`morph`.
+
+Every error that :mod:`morph` raises on purpose derives from :class:`MorphError`, so that callers
+(and the command line) can catch the library's own errors without catching programming errors.
+The classes that describe bad input also derive from :class:`ValueError`.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "MorphError",
+    "InvalidInputError",
+    "NotOnManifoldError",
+    "CutLocusError",
+    "SingularShapeError",
+    "KeyframeError",
+    "ConvergenceError",
+]
+
+
+class MorphError(Exception):
+    """Base class of every error raised by :mod:`morph`."""
+
+
+class InvalidInputError(MorphError, ValueError):
+    """An argument has the wrong shape, type or value (NaN, non-increasing times, ...)."""
+
+
+class NotOnManifoldError(InvalidInputError):
+    """A point is not a point of the manifold it is used with."""
+
+
+class CutLocusError(MorphError, ValueError):
+    """The Riemannian logarithm is undefined: the points are (nearly) on each other's cut locus.
+
+    Examples: antipodal points on a sphere, rotations that differ by a half-turn, two shapes whose
+    optimal alignment is not unique.
+    """
+
+
+class SingularShapeError(MorphError, ValueError):
+    """A configuration is in the singular set of the shape space (points equal or collinear)."""
+
+
+class KeyframeError(InvalidInputError):
+    """A keyframe mesh cannot be read or does not match the other keyframes."""
+
+
+class ConvergenceError(MorphError, RuntimeError):
+    """An iterative algorithm did not reach its tolerance."""

@@ -1,0 +1,212 @@
+"""Kendall's shape space: k points in R^dim modulo translation, scale and rotation."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import CutLocusError, InvalidInputError, NotOnManifoldError, SingularShapeError
+from ._base import Manifold, _sinc
+
+__all__ = ["KendallShapes", "weighted_kabsch"]
+
+#: Relative size of the second singular value below which a configuration counts as collinear.
+SINGULAR_TOL = 1e-10
+#: Relative gap s_{d-1} + sign s_d below which the optimal rotation is not unique.
+CUT_LOCUS_TOL = 1e-10
+#: Tolerance of `check_point` on the centroid and on ||X||_M - 1.
+POINT_TOL = 1e-8
+
+
+def weighted_kabsch(x: np.ndarray, y: np.ndarray, w: np.ndarray):
+    r"""Proper rotation R that best turns y onto x in the weighted norm (never a reflection).
+
+    With :math:`C = Y^\top \operatorname{diag}(w) X = U S V^\top`,
+    :math:`D = \operatorname{diag}(1, \dots, 1, \operatorname{sign}\det(U V^\top))` and
+    :math:`R = U D V^\top`, ``y @ R`` minimises :math:`\|X - Y R\|_w` over SO(dim).
+
+    Parameters
+    ----------
+    x, y : ndarray, shape (..., k, dim)
+    w : ndarray, shape (k,)
+
+    Returns
+    -------
+    r : ndarray, shape (..., dim, dim)
+    s : ndarray, shape (..., dim)
+        Singular values of C, the last one signed by det(U V^T): ``s.sum(-1)`` is
+        :math:`\max_R \operatorname{tr}((YR)^\top W X)`.
+    """
+    c = np.einsum("...ki,k,...kj->...ij", y, w, x)
+    u, s, vt = np.linalg.svd(c)
+    sign = np.sign(np.linalg.det(u @ vt))
+    sign = np.where(sign == 0, 1.0, sign)
+    u = u.copy()
+    u[..., :, -1] *= sign[..., None]
+    s = s.copy()
+    s[..., -1] *= sign
+    return u @ vt, s
+
+
+class KendallShapes(Manifold):
+    r"""Kendall's shape space of k points in R^dim, with optional point weights.
+
+    Points are **pre-shapes**: (k, dim) arrays, centred (weighted centroid 0) and of unit weighted
+    norm, :math:`\langle X, Y\rangle_M = \operatorname{tr}(X^\top \operatorname{diag}(w) Y)`. Two
+    pre-shapes that differ by a rotation are the same shape. ``log`` and ``dist`` first turn y
+    onto x by the optimal proper rotation (:func:`weighted_kabsch`), then use the pre-shape sphere:
+
+    .. math::
+
+        \rho = 2\operatorname{atan2}(\|X - Y^*\|_M, \|X + Y^*\|_M) \in [0, \pi/2], \qquad
+        \operatorname{Log}_X Y = \rho\,\frac{Y^* - \langle X, Y^*\rangle X}
+                                            {\|Y^* - \langle X, Y^*\rangle X\|_M}.
+
+    The Log is horizontal: centred, orthogonal to X and with :math:`X^\top M V` symmetric.
+    ``exp`` is the pre-shape sphere's; given a horizontal vector it traces a shape-space geodesic.
+    Tangent vectors are (k, dim) arrays; ``to_tangent`` projects any array onto the horizontal
+    space. Configurations of rank <= 1 (all points equal or collinear) form the singular set:
+    ``project`` raises :class:`~morph.errors.SingularShapeError` on them; ``log`` raises
+    :class:`~morph.errors.CutLocusError` where the optimal rotation is not unique.
+
+    Parameters
+    ----------
+    k : int
+        Number of points (landmarks, mesh vertices), at least 3.
+    dim : int, default: 3
+        Dimension of the ambient space (2 or more).
+    weights : array_like, shape (k,), optional
+        Positive point weights (e.g. lumped vertex areas); default all ones (classical Kendall).
+
+    References
+    ----------
+    D. G. Kendall, D. Barden, T. K. Carne, H. Le, *Shape and Shape Theory*, Wiley, 1999.
+    """
+
+    def __init__(self, k: int, dim: int = 3, weights=None):
+        if int(k) < 3 or int(dim) < 2:
+            raise InvalidInputError(f"KendallShapes needs k >= 3 and dim >= 2, got {k}, {dim}")
+        self.k, self.d = int(k), int(dim)
+        if weights is None:
+            w = np.ones(self.k)
+        else:
+            w = np.asarray(weights, dtype=float).reshape(-1)
+            if w.shape != (self.k,):
+                raise InvalidInputError(f"`weights` must have shape ({self.k},), got {w.shape}")
+            if not np.all(np.isfinite(w)) or np.any(w <= 0):
+                raise InvalidInputError("`weights` must be finite and positive")
+        self.weights = w
+        self.point_shape = (self.k, self.d)
+        self.tangent_shape = (self.k, self.d)
+        self.dim = self.d * self.k - self.d - 1 - self.d * (self.d - 1) // 2
+
+    def __repr__(self) -> str:
+        extra = "" if np.all(self.weights == 1.0) else ", weights=..."
+        return f"KendallShapes({self.k}, dim={self.d}{extra})"
+
+    # -- pre-shapes --------------------------------------------------------------------------
+    def centroid(self, x) -> np.ndarray:
+        """Weighted centroid, shape (..., dim)."""
+        return np.einsum("k,...kd->...d", self.weights, x) / self.weights.sum()
+
+    def inner(self, x, u, v):
+        return np.einsum("k,...kd,...kd->...", self.weights, u, v)
+
+    def project(self, x) -> np.ndarray:
+        """Pre-shape of a configuration: centred by the weighted centroid, unit weighted norm.
+
+        Raises :class:`~morph.errors.SingularShapeError` if the configuration is collinear or all
+        of its points coincide (the singular set, where shapes have no unique alignment).
+        """
+        x = self._check_shape(x, self.point_shape, "configuration")
+        xc = x - self.centroid(x)[..., None, :]
+        size = np.sqrt(self.inner(xc, xc, xc))
+        if np.any(size <= 0):
+            raise SingularShapeError("the configuration is degenerate: all its points coincide")
+        z = xc / size[..., None, None]
+        s = np.linalg.svd(np.sqrt(self.weights)[:, None] * z, compute_uv=False)
+        if np.any(s[..., 1] <= SINGULAR_TOL * s[..., 0]):
+            raise SingularShapeError("the configuration is collinear (a singular shape)")
+        return z
+
+    def align(self, x, y) -> np.ndarray:
+        """y turned by the proper rotation that brings it closest to x."""
+        r, _ = weighted_kabsch(x, y, self.weights)
+        return np.asarray(y, dtype=float) @ r
+
+    # -- Riemannian operations ---------------------------------------------------------------
+    def exp(self, x, v):
+        x = np.asarray(x, dtype=float)
+        v = np.asarray(v, dtype=float)
+        theta = self.norm(x, v)[..., None, None]
+        y = np.cos(theta) * x + _sinc(theta) * v
+        return y / self.norm(y, y)[..., None, None]
+
+    def log(self, x, y):
+        x = np.asarray(x, dtype=float)
+        r, s = weighted_kabsch(x, y, self.weights)
+        if np.any(s[..., -2] + s[..., -1] <= CUT_LOCUS_TOL * s[..., 0]):
+            raise CutLocusError(
+                "KendallShapes.log: the optimal rotation between the shapes is not unique"
+            )
+        ys = np.asarray(y, dtype=float) @ r
+        c = self.inner(x, x, ys)[..., None, None]
+        w = ys - c * x
+        nw = self.norm(x, w)[..., None, None]
+        theta = np.arctan2(nw, c)
+        return np.divide(theta, nw, out=np.ones_like(nw), where=nw > 0) * w
+
+    def dist(self, x, y):
+        x = np.asarray(x, dtype=float)
+        ys = self.align(x, y)
+        return 2.0 * np.arctan2(self.norm(x, x - ys), self.norm(x, x + ys))
+
+    def transport(self, x, y, v):
+        """Vector transport x -> y: parallel transport on the pre-shape sphere from x to y
+        aligned onto x, projected onto the horizontal space there, then turned with y.
+
+        Exact for Log_x y (it goes to -Log_y x); an isometry up to the horizontal projection.
+        """
+        x = np.asarray(x, dtype=float)
+        v = np.asarray(v, dtype=float)
+        r, _ = weighted_kabsch(x, y, self.weights)
+        ys = np.asarray(y, dtype=float) @ r
+        c = 1.0 + self.inner(x, x, ys)
+        u = v - (self.inner(x, ys, v) / c)[..., None, None] * (x + ys)
+        return self.to_tangent(ys, u) @ np.swapaxes(r, -1, -2)
+
+    def to_tangent(self, x, v) -> np.ndarray:
+        r"""Projection onto the horizontal space at x: centre v, remove its component along x,
+        and remove the vertical part :math:`X\Omega` (Ω skew) by solving the Sylvester equation
+        :math:`S\Omega + \Omega S = A - A^\top`, with :math:`S = X^\top M X`,
+        :math:`A = X^\top M V`.
+        """
+        x = np.asarray(x, dtype=float)
+        v = np.asarray(v, dtype=float)
+        v = v - self.centroid(v)[..., None, :]
+        v = v - self.inner(x, x, v)[..., None, None] * x
+        s = np.einsum("...ki,k,...kj->...ij", x, self.weights, x)
+        a = np.einsum("...ki,k,...kj->...ij", x, self.weights, v)
+        lam, q = np.linalg.eigh(s)
+        qt = np.swapaxes(q, -1, -2)
+        b = qt @ (a - np.swapaxes(a, -1, -2)) @ q
+        # A planar configuration in 3-D has one zero eigenvalue: only its diagonal term (where b
+        # is 0 by skew-symmetry) has a zero denominator, so that entry of Omega is 0.
+        den = lam[..., :, None] + lam[..., None, :]
+        nonzero = den > SINGULAR_TOL * lam[..., -1:, None]
+        ratio = np.divide(b, den, out=np.zeros_like(b), where=nonzero)
+        omega = q @ ratio @ qt
+        return v - x @ omega
+
+    def check_point(self, x, name="x"):
+        """x as float64 pre-shapes; raise :class:`NotOnManifoldError` if not centred and of unit
+        norm (within 1e-8, ~1e-5 for float32 input, which is then re-projected)."""
+        tol = self._point_tol(x, POINT_TOL)
+        x = self._check_shape(x, self.point_shape, name)
+        c = np.linalg.norm(self.centroid(x), axis=-1)
+        n = np.sqrt(self.inner(x, x, x))
+        if np.any(c > tol) or np.any(np.abs(n - 1.0) > tol):
+            raise NotOnManifoldError(
+                f"`{name}` is not a pre-shape of {self!r} (centroid {c.max():.3g}, norm "
+                f"{np.max(n):.6g}); use `project` to map a configuration to its pre-shape"
+            )
+        return self.project(x) if tol > POINT_TOL else x

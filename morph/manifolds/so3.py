@@ -1,0 +1,137 @@
+"""The rotation group SO(3) with its bi-invariant metric."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import CutLocusError, NotOnManifoldError
+from ._base import Manifold, _sinc
+
+__all__ = ["SO3", "hat", "rotvec_to_matrix", "matrix_to_rotvec"]
+
+#: Rotations whose relative angle is closer than this to pi have no unique Log.
+CUT_LOCUS_TOL = 1e-9
+#: Tolerance on ||R^T R - I|| for a matrix to be accepted by `check_point`.
+POINT_TOL = 1e-8
+
+
+def hat(w: np.ndarray) -> np.ndarray:
+    """Skew matrices [w]_x, shape (..., 3, 3), with [w]_x u = w x u."""
+    w = np.asarray(w, dtype=float)
+    z = np.zeros(w.shape[:-1])
+    x, y, s = w[..., 0], w[..., 1], w[..., 2]
+    return np.stack(
+        [np.stack([z, -s, y], -1), np.stack([s, z, -x], -1), np.stack([-y, x, z], -1)], -2
+    )
+
+
+def rotvec_to_matrix(w: np.ndarray) -> np.ndarray:
+    r"""Rodrigues' formula :math:`I + \operatorname{sinc}\theta\,[w] + \tfrac12
+    \operatorname{sinc}^2(\theta/2)\,[w]^2`, stable at theta = 0. Shape (..., 3) -> (..., 3, 3)."""
+    w = np.asarray(w, dtype=float)
+    theta = np.linalg.norm(w, axis=-1)[..., None, None]
+    k = hat(w)
+    return np.eye(3) + _sinc(theta) * k + 0.5 * _sinc(theta / 2.0) ** 2 * (k @ k)
+
+
+def _matrix_to_quat(r: np.ndarray) -> np.ndarray:
+    """Shepperd's method: quaternions (x, y, z, w) with w >= 0, from the largest pivot."""
+    tr = np.trace(r, axis1=-2, axis2=-1)
+    diag = np.stack([r[..., 0, 0], r[..., 1, 1], r[..., 2, 2], tr], -1)
+    choice = np.argmax(diag, axis=-1)
+    q = np.empty(r.shape[:-2] + (4,))
+    # Pivot on w (trace largest).
+    m = choice == 3
+    q[m, 3] = 1.0 + tr[m]
+    q[m, 0] = r[m, 2, 1] - r[m, 1, 2]
+    q[m, 1] = r[m, 0, 2] - r[m, 2, 0]
+    q[m, 2] = r[m, 1, 0] - r[m, 0, 1]
+    # Pivot on a vector component i, with (i, j, k) cyclic.
+    for i in range(3):
+        j, k = (i + 1) % 3, (i + 2) % 3
+        m = choice == i
+        q[m, i] = 1.0 - tr[m] + 2.0 * r[m, i, i]
+        q[m, j] = r[m, j, i] + r[m, i, j]
+        q[m, k] = r[m, k, i] + r[m, i, k]
+        q[m, 3] = r[m, k, j] - r[m, j, k]
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    return np.where(q[..., 3:] < 0, -q, q)
+
+
+def matrix_to_rotvec(r: np.ndarray) -> np.ndarray:
+    """Rotation vectors of rotation matrices, angle in [0, pi], via a quaternion and ``atan2``.
+
+    Accurate at every angle (no ``arccos`` of the trace). Shape (..., 3, 3) -> (..., 3).
+    """
+    q = _matrix_to_quat(np.asarray(r, dtype=float))
+    qv, qw = q[..., :3], q[..., 3:]
+    nv = np.linalg.norm(qv, axis=-1, keepdims=True)
+    theta = 2.0 * np.arctan2(nv, qw)
+    # theta / |qv| -> 2 / qw (1 - |qv|^2 / (3 qw^2)) as |qv| -> 0.
+    small = nv < 1e-6
+    series = 2.0 / qw * (1.0 - nv**2 / (3.0 * qw**2))
+    factor = np.where(small, series, theta / np.where(small, 1, nv))
+    return factor * qv
+
+
+class SO3(Manifold):
+    r"""Rotations of R^3 as 3×3 matrices, with the bi-invariant metric (distance = angle).
+
+    **Tangent vectors are body-frame angular velocities** ω ∈ R^3: the vector ω at R stands for
+    the matrix tangent vector :math:`R[\omega]_\times`, so that
+
+    .. math::
+
+        \operatorname{Exp}_R \omega = R \exp([\omega]_\times), \qquad
+        \operatorname{Log}_R S = \operatorname{rotvec}(R^\top S),
+
+    which in scipy's terms is ``R * Rotation.from_rotvec(ω)`` and ``(R.inv() * S).as_rotvec()``.
+    The inner product is the dot product of the ω's. ``log`` raises
+    :class:`~morph.errors.CutLocusError` when R^T S is a half-turn.
+    """
+
+    point_shape = (3, 3)
+    tangent_shape = (3,)
+    dim = 3
+
+    def __repr__(self) -> str:
+        return "SO3()"
+
+    def exp(self, x, v):
+        return np.asarray(x, dtype=float) @ rotvec_to_matrix(v)
+
+    def log(self, x, y):
+        x = np.asarray(x, dtype=float)
+        w = matrix_to_rotvec(np.swapaxes(x, -1, -2) @ np.asarray(y, dtype=float))
+        if np.any(np.pi - np.linalg.norm(w, axis=-1) < CUT_LOCUS_TOL):
+            raise CutLocusError("SO3.log: the rotations differ by a half-turn, Log is not defined")
+        return w
+
+    def dist(self, x, y):
+        x = np.asarray(x, dtype=float)
+        rel = np.swapaxes(x, -1, -2) @ np.asarray(y, dtype=float)
+        return np.linalg.norm(matrix_to_rotvec(rel), axis=-1)
+
+    def transport(self, x, y, v):
+        r"""Parallel transport along the geodesic from R to S, in body coordinates:
+        :math:`\omega \mapsto \exp(-[\eta]_\times/2)\,\omega`, with
+        :math:`\eta = \operatorname{Log}_R S`."""
+        eta = self.log(x, y)
+        return (rotvec_to_matrix(-0.5 * eta) @ np.asarray(v, dtype=float)[..., None])[..., 0]
+
+    def check_point(self, x, name="x"):
+        """x as float64 rotation matrices; raise :class:`NotOnManifoldError` if not orthogonal
+        (within 1e-8, ~1e-5 for float32 input, which is then re-orthonormalised) or a reflection."""
+        tol = self._point_tol(x, POINT_TOL)
+        x = self._check_shape(x, self.point_shape, name)
+        err = np.linalg.norm(np.swapaxes(x, -1, -2) @ x - np.eye(3), axis=(-2, -1))
+        if np.any(err > tol):
+            raise NotOnManifoldError(
+                f"`{name}` is not a rotation matrix: ||R^T R - I|| = {err.max():.3g}"
+            )
+        if np.any(np.linalg.det(x) < 0):
+            raise NotOnManifoldError(f"`{name}` is a reflection (det = -1), not a rotation")
+        if tol > POINT_TOL:
+            u, _, vt = np.linalg.svd(x)
+            x = u @ vt
+        return x

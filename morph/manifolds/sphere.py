@@ -1,0 +1,118 @@
+"""The unit sphere S^n in R^(n+1), with the round metric."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import CutLocusError, NotOnManifoldError
+from ._base import Manifold, _sinc
+
+__all__ = ["Sphere"]
+
+#: Points closer than this (in angle) to being antipodal have no unique Log.
+CUT_LOCUS_TOL = 1e-9
+#: Tolerance on ||x|| - 1 for a point to be accepted by `check_point`.
+POINT_TOL = 1e-8
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.sum(a * b, axis=-1)
+
+
+class Sphere(Manifold):
+    r"""The unit sphere S^n = {x in R^(n+1) : ||x|| = 1}.
+
+    .. math::
+
+        \operatorname{Exp}_x v = \cos\|v\|\,x + \frac{\sin\|v\|}{\|v\|}\,v, \qquad
+        \operatorname{Log}_x y = \theta\,\frac{w}{\|w\|},\quad w = y - \langle x, y\rangle x,
+        \quad \theta = \operatorname{atan2}(\|w\|, \langle x, y\rangle).
+
+    Tangent vectors at x are vectors of R^(n+1) orthogonal to x. ``log`` raises
+    :class:`~morph.errors.CutLocusError` for antipodal points, where no minimising geodesic is
+    unique. The distance uses ``2 atan2(||x - y||, ||x + y||)``, accurate at every angle.
+
+    Parameters
+    ----------
+    n : int
+        Dimension of the sphere (``Sphere(2)`` is S^2 in R^3).
+    """
+
+    def __init__(self, n: int):
+        if int(n) < 1:
+            raise ValueError(f"Sphere needs n >= 1, got {n}")
+        self.n = int(n)
+        self.point_shape = (self.n + 1,)
+        self.tangent_shape = (self.n + 1,)
+        self.dim = self.n
+
+    def __repr__(self) -> str:
+        return f"Sphere({self.n})"
+
+    def exp(self, x, v):
+        x = np.asarray(x, dtype=float)
+        v = np.asarray(v, dtype=float)
+        theta = np.linalg.norm(v, axis=-1, keepdims=True)
+        y = np.cos(theta) * x + _sinc(theta) * v
+        # Renormalise: keeps long chains of exp/log on the sphere to machine precision.
+        return y / np.linalg.norm(y, axis=-1, keepdims=True)
+
+    def log(self, x, y):
+        x = np.asarray(x, dtype=float)
+        y = np.asarray(y, dtype=float)
+        c = _dot(x, y)[..., None]
+        w = y - c * x
+        nw = np.linalg.norm(w, axis=-1, keepdims=True)
+        theta = np.arctan2(nw, c)
+        if np.any(np.pi - theta < CUT_LOCUS_TOL):
+            raise CutLocusError("Sphere.log: the points are antipodal, Log is not defined")
+        factor = np.divide(theta, nw, out=np.ones_like(nw), where=nw > 0)
+        return factor * w
+
+    def geodesic(self, x, y, t):
+        r"""Great-circle point, :math:`\frac{\sin((1-t)\theta)}{\sin\theta} x +
+        \frac{\sin(t\theta)}{\sin\theta} y`, written with sinc so that it is exact as theta -> 0."""
+        x = np.asarray(x, dtype=float)
+        y = np.asarray(y, dtype=float)
+        theta = self.dist(x, y)[..., None]
+        if np.any(np.pi - theta < CUT_LOCUS_TOL):
+            raise CutLocusError("Sphere.geodesic: the points are antipodal")
+        t = self._times_to_point(t)
+        st = _sinc(theta)
+        g = (1 - t) * _sinc((1 - t) * theta) / st * x + t * _sinc(t * theta) / st * y
+        return g / np.linalg.norm(g, axis=-1, keepdims=True)
+
+    def dist(self, x, y):
+        x = np.asarray(x, dtype=float)
+        y = np.asarray(y, dtype=float)
+        return 2.0 * np.arctan2(np.linalg.norm(x - y, axis=-1), np.linalg.norm(x + y, axis=-1))
+
+    def transport(self, x, y, v):
+        r"""Parallel transport along the great circle from x to y:
+        :math:`v - \frac{\langle y, v\rangle}{1 + \langle x, y\rangle}(x + y)`."""
+        x = np.asarray(x, dtype=float)
+        y = np.asarray(y, dtype=float)
+        v = np.asarray(v, dtype=float)
+        c = 1.0 + _dot(x, y)
+        if np.any(c < CUT_LOCUS_TOL**2):
+            raise CutLocusError("Sphere.transport: the points are antipodal")
+        return v - (_dot(y, v) / c)[..., None] * (x + y)
+
+    def to_tangent(self, x, v):
+        """Orthogonal projection of an ambient vector v onto the tangent space at x."""
+        x = np.asarray(x, dtype=float)
+        v = np.asarray(v, dtype=float)
+        return v - _dot(x, v)[..., None] * x
+
+    def check_point(self, x, name="x"):
+        """x as float64 unit vectors; raise :class:`NotOnManifoldError` if ||x|| is not 1
+        (within 1e-8, or ~1e-5 for float32 input, which is then renormalised)."""
+        tol = self._point_tol(x, POINT_TOL)
+        x = self._check_shape(x, self.point_shape, name)
+        norm = np.linalg.norm(x, axis=-1, keepdims=True)
+        err = np.abs(norm - 1.0)
+        if np.any(err > tol):
+            raise NotOnManifoldError(
+                f"`{name}` is not on {self!r}: its norm differs from 1 by {err.max():.3g}"
+            )
+        return x / norm if tol > POINT_TOL else x

@@ -1,0 +1,269 @@
+"""C1 piecewise-Bézier interpolation: data, C1, Euclidean oracles, optimality, energy ranking."""
+
+import numpy as np
+import pytest
+from _helpers import MANIFOLDS, random_points, relative_jump
+from scipy.interpolate import CubicSpline
+
+from morph import (
+    SO3,
+    Euclidean,
+    InvalidInputError,
+    KendallShapes,
+    NotOnManifoldError,
+    Sphere,
+    acceleration_energy,
+    interpolate,
+)
+
+CURVED = ["R2", "S2", "SO3", "Kendall2D", "Kendall3D", "Kendall3Dw"]
+TIMES = {
+    "uniform": lambda n: np.arange(n, dtype=float),
+    "nonuniform": lambda n: np.cumsum(
+        np.r_[0.0, np.random.default_rng(n).uniform(0.3, 2.5, n - 1)]
+    ),
+}
+
+
+def _data(name, npts, seed=0):
+    m = MANIFOLDS[name]
+    return m, random_points(m, np.random.default_rng(seed), npts, 0.5)
+
+
+@pytest.mark.parametrize("name", CURVED)
+@pytest.mark.parametrize("method", ["optimal", "alpha", "geodesic"])
+@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+@pytest.mark.parametrize("timing", list(TIMES))
+def test_interpolates_data_and_stays_on_manifold(name, method, closed, timing):
+    m, p = _data(name, 6)
+    t = TIMES[timing](7 if closed else 6)
+    c = interpolate(p, m, times=t, method=method, closed=closed)
+    assert len(c.segments) == len(t) - 1
+    for i, ti in enumerate(t):
+        assert m.dist(c(ti), p[i % len(p)]) < 1e-10
+        assert m.dist(c.segments[i - 1][-1] if i else c.segments[0][0], p[i % len(p)]) < 1e-10
+    ts = np.linspace(t[0], t[-1], 101)
+    pts = c(ts)
+    assert pts.shape == (101,) + m.point_shape
+    m.check_point(pts)
+
+
+@pytest.mark.parametrize("name", CURVED)
+@pytest.mark.parametrize("method", ["optimal", "alpha"])
+@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+@pytest.mark.parametrize("timing", list(TIMES))
+def test_c1_at_every_junction(name, method, closed, timing):
+    m, p = _data(name, 5, seed=1)
+    t = TIMES[timing](6 if closed else 5)
+    c = interpolate(p, m, times=t, method=method, closed=closed)
+    knots = t if closed else t[1:-1]
+    for tk in knots:
+        assert relative_jump(c, tk) <= 1e-6, (tk, relative_jump(c, tk))
+
+
+def test_geodesic_method_is_only_c0():
+    m, p = _data("S2", 5, seed=2)
+    c = interpolate(p, m, method="geodesic")
+    assert max(relative_jump(c, tk) for tk in (1.0, 2.0, 3.0)) > 1e-2
+
+
+@pytest.mark.parametrize("timing", list(TIMES))
+@pytest.mark.parametrize("dim", [1, 3])
+def test_optimal_is_the_natural_cubic_spline(timing, dim):
+    rng = np.random.default_rng(dim)
+    p = rng.normal(size=(8, dim))
+    t = TIMES[timing](8)
+    c = interpolate(p, Euclidean(dim), times=t)
+    ts = np.linspace(t[0], t[-1], 999)
+    np.testing.assert_allclose(c(ts), CubicSpline(t, p, bc_type="natural")(ts), atol=1e-10)
+
+
+@pytest.mark.parametrize("timing", list(TIMES))
+def test_optimal_closed_is_the_periodic_cubic_spline(timing):
+    rng = np.random.default_rng(5)
+    p = rng.normal(size=(6, 2))
+    t = TIMES[timing](7)
+    c = interpolate(p, Euclidean(2), times=t, closed=True)
+    ts = np.linspace(t[0], t[-1], 999)
+    ref = CubicSpline(t, np.vstack([p, p[:1]]), bc_type="periodic")
+    np.testing.assert_allclose(c(ts), ref(ts), atol=1e-10)
+    # periodic evaluation beyond the period
+    np.testing.assert_allclose(c(ts[:50] + (t[-1] - t[0])), ref(ts[:50]), atol=1e-10)
+
+
+def test_manint_data_matches_cubic_spline():
+    """The R^2 data of Gousenbourger's toolbox (NOTES section 2)."""
+    p = np.array([[0, 0], [1, 0], [1, 1], [2, 1], [2, 2], [3, 2.0]])
+    c = interpolate(p, Euclidean(2))
+    ts = np.linspace(0, 5, 301)
+    np.testing.assert_allclose(c(ts), CubicSpline(np.arange(6), p, bc_type="natural")(ts),
+                               atol=1e-12)
+
+
+def _exact_energy(curve):
+    """Exact integral of ||gamma''||^2 of a Euclidean piecewise-Bézier curve (Gauss-Legendre on
+    the Bernstein form; independent of the library's own quadratic model)."""
+    from math import comb
+
+    x, w = np.polynomial.legendre.leggauss(8)
+    u = (x + 1) / 2
+    total = 0.0
+    for seg, h in zip(curve.segments, np.diff(curve.times), strict=True):
+        d = len(seg) - 1
+        if d < 2:
+            continue
+        d2 = seg[:-2] - 2 * seg[1:-1] + seg[2:]
+        basis = np.array([[comb(d - 2, j) * s**j * (1 - s) ** (d - 2 - j) for j in range(d - 1)]
+                          for s in u])
+        acc = d * (d - 1) / h**2 * basis @ d2
+        total += np.sum(w / 2 * np.sum(acc**2, axis=1)) * h
+    return total
+
+
+def _alpha_curve(p, times, alpha, v, closed=False):
+    """The C1 curve of the 2014 construction for given alpha (reference, Euclidean)."""
+    h = np.diff(times)
+    n = len(h)
+    segs = []
+    for i in range(n):
+        j = (i + 1) % len(p)
+        wi, wj = alpha[i] * v[i], alpha[j] * v[j]
+        if not closed and i == 0:
+            segs.append(np.stack([p[0], p[1] - h[0] / 2 * wj, p[1]]))
+        elif not closed and i == n - 1:
+            segs.append(np.stack([p[i], p[i] + h[i] / 2 * wi, p[j]]))
+        else:
+            segs.append(np.stack([p[i], p[i] + h[i] / 3 * wi, p[j] - h[i] / 3 * wj, p[j]]))
+    from morph import PiecewiseBezier
+    return PiecewiseBezier(Euclidean(p.shape[1]), times, segs, closed)
+
+
+@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+@pytest.mark.parametrize("timing", list(TIMES))
+def test_alpha_minimises_the_exact_energy(closed, timing):
+    rng = np.random.default_rng(11)
+    p = rng.normal(size=(6, 2))
+    t = TIMES[timing](7 if closed else 6)
+    c = interpolate(p, Euclidean(2), times=t, method="alpha", closed=closed)
+    ref = _alpha_curve(p, t, c.alpha, c.directions, closed)
+    ts = np.linspace(t[0], t[-1], 200)
+    np.testing.assert_allclose(c(ts), ref(ts), atol=1e-12)
+    e0 = _exact_energy(c)
+    free = range(len(p)) if closed else range(1, len(p) - 1)
+    for i in free:
+        for delta in (1e-3, -1e-3, 0.1, -0.1):
+            a = c.alpha.copy()
+            a[i] += delta
+            assert _exact_energy(_alpha_curve(p, t, a, c.directions, closed)) >= e0 - 1e-12
+    # and a brute-force optimiser finds no better alpha
+    from scipy.optimize import minimize
+
+    def energy(x):
+        a = c.alpha.copy()
+        a[list(free)] = x
+        return _exact_energy(_alpha_curve(p, t, a, c.directions, closed))
+
+    best = minimize(energy, np.ones(len(free)), method="BFGS")
+    assert best.fun >= e0 - 1e-9
+    np.testing.assert_allclose(best.x, c.alpha[list(free)], atol=1e-4)
+
+
+def test_alpha_accepts_user_directions():
+    rng = np.random.default_rng(12)
+    p = rng.normal(size=(5, 2))
+    v = rng.normal(size=(5, 2))
+    c = interpolate(p, Euclidean(2), method="alpha", directions=v)
+    np.testing.assert_allclose(c.directions, v)
+    # the velocity at each inner knot is alpha_i v_i: parallel to v_i
+    for i in (1, 2, 3):
+        seg = c.segments[i]
+        vel = 3 * (seg[1] - seg[0])
+        assert abs(vel[0] * v[i, 1] - vel[1] * v[i, 0]) < 1e-12
+
+
+def test_optimal_energy_is_lowest_in_the_plane():
+    rng = np.random.default_rng(13)
+    p = rng.normal(size=(7, 2))
+    t = TIMES["nonuniform"](7)
+    e = {m: _exact_energy(interpolate(p, Euclidean(2), times=t, method=m))
+         for m in ("optimal", "alpha")}
+    assert e["optimal"] <= e["alpha"]
+    # and acceleration_energy estimates the exact integral
+    c = interpolate(p, Euclidean(2), times=t)
+    assert abs(acceleration_energy(c, 4000) - e["optimal"]) < 1e-3 * e["optimal"]
+
+
+def _paper_examples():
+    """Data in the spirit of the 2014 slides (values reported in benchmarks/RESULTS.md)."""
+    from scipy.spatial.transform import Rotation
+
+    s2 = np.array([[0, 0, 1], [0, -1, 0], [-1, 0, 0], [0, 0, -1.0]])  # Bergmann & Gousenbourger
+    angles = np.array([[0, 0, 0], [0.9, 0.2, 0], [1.2, 1.4, 0.3], [0.4, 2.2, 1.0], [0.0, 2.6, 2.2]])
+    so3 = Rotation.from_euler("xyz", angles).as_matrix()
+    k = KendallShapes(5, dim=2)
+    base = np.array([[0, 0], [2, 0], [2, 1], [1, 2], [0, 1.0]])
+    kend = np.stack([k.project(base + np.array([[0, 0], [0, 0], [a, 0], [0, a], [-a, a / 2]]))
+                     for a in (0.0, 0.8, -0.3, 1.2, 0.2)])
+    return {"S2": (Sphere(2), s2), "SO3": (SO3(), so3), "Kendall": (k, kend)}
+
+
+@pytest.mark.parametrize("name", ["S2", "SO3", "Kendall"])
+def test_energy_ranking_on_paper_examples(name):
+    m, p = _paper_examples()[name]
+    e = {meth: acceleration_energy(interpolate(p, m, method=meth)) for meth in
+         ("optimal", "alpha", "geodesic")}
+    assert e["optimal"] <= e["alpha"] < e["geodesic"], e
+
+
+@pytest.mark.parametrize("name", CURVED)
+@pytest.mark.parametrize("method", ["optimal", "alpha", "geodesic"])
+def test_two_points_give_the_geodesic(name, method):
+    m, p = _data(name, 2, seed=3)
+    c = interpolate(p, m, times=[1.0, 3.0], method=method)
+    ts = np.linspace(1, 3, 9)
+    d = m.dist(p[0], p[1])
+    np.testing.assert_allclose(m.dist(c(ts), p[0]), (ts - 1) / 2 * d, atol=1e-12)
+    np.testing.assert_allclose(m.dist(c(ts), p[1]), (3 - ts) / 2 * d, atol=1e-12)
+
+
+def test_scalar_and_array_evaluation():
+    m, p = _data("S2", 4)
+    c = interpolate(p, m)
+    assert c(1.5).shape == (3,)
+    assert c(np.array([1.5])).shape == (1, 3)
+    assert c(np.linspace(0, 3, 10)).shape == (10, 3)
+    np.testing.assert_array_equal(c(1.5), c(np.array([1.5]))[0])
+
+
+def test_bad_input_errors():
+    m, p = _data("S2", 4)
+    with pytest.raises(InvalidInputError, match="at least 2"):
+        interpolate(p[:1], m)
+    with pytest.raises(InvalidInputError, match="strictly increasing"):
+        interpolate(p, m, times=[0, 1, 1, 2])
+    with pytest.raises(InvalidInputError, match="4 entries"):
+        interpolate(p, m, times=[0, 1, 2])
+    with pytest.raises(InvalidInputError, match="5 entries"):
+        interpolate(p, m, times=[0, 1, 2, 3], closed=True)
+    with pytest.raises(InvalidInputError, match="NaN"):
+        interpolate(np.vstack([p, [[np.nan, 0, 1]]]), m)
+    with pytest.raises(InvalidInputError, match="NaN"):
+        interpolate(p, m, times=[0, 1, np.nan, 3])
+    with pytest.raises(InvalidInputError, match="trailing shape"):
+        interpolate(p[:, :2], m)
+    with pytest.raises(NotOnManifoldError):
+        interpolate(2 * p, m)
+    with pytest.raises(InvalidInputError, match="method"):
+        interpolate(p, m, method="spline")
+    with pytest.raises(InvalidInputError, match=r"\[0, 3\]"):
+        interpolate(p, m)(3.5)
+    with pytest.raises(InvalidInputError, match="directions"):
+        interpolate(p, m, directions=p)
+
+
+def test_float32_data():
+    m, p = _data("S2", 5)
+    c32 = interpolate(p.astype(np.float32) / np.linalg.norm(p.astype(np.float32), axis=1,
+                                                             keepdims=True), m)
+    c64 = interpolate(p, m)
+    np.testing.assert_allclose(c32(np.linspace(0, 4, 20)), c64(np.linspace(0, 4, 20)), atol=1e-5)
