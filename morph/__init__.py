@@ -16,6 +16,14 @@ from .errors import (
     SingularShapeError,
 )
 from .manifolds import SO3, Euclidean, KendallShapes, Manifold, Sphere
+from .shapes import (
+    KeyframeSpan,
+    MeshMorph,
+    load_keyframes,
+    reference_frames,
+    vertex_weights,
+    write_sequence,
+)
 from .spline import PiecewiseBezier, acceleration_energy, interpolate
 
 __version__ = "0.1.0"
@@ -30,6 +38,12 @@ __all__ = [
     "interpolate",
     "PiecewiseBezier",
     "acceleration_energy",
+    "MeshMorph",
+    "KeyframeSpan",
+    "load_keyframes",
+    "reference_frames",
+    "vertex_weights",
+    "write_sequence",
     "MorphError",
     "InvalidInputError",
     "NotOnManifoldError",

@@ -55,7 +55,7 @@ from .bezier import _de_casteljau_batch, bernstein_gram
 from .errors import InvalidInputError
 from .manifolds import Manifold
 
-__all__ = ["PiecewiseBezier", "interpolate", "acceleration_energy", "METHODS"]
+__all__ = ["PiecewiseBezier", "interpolate", "acceleration_energy", "check_times", "METHODS"]
 
 METHODS = ("optimal", "alpha", "geodesic")
 
@@ -321,22 +321,30 @@ def _check_data(points, manifold: Manifold, times, closed: bool):
         )
     if len(p) < 2:
         raise InvalidInputError(f"`points` needs at least 2 points, got {len(p)}")
-    nt = len(p) + (1 if closed else 0)
+    return p, check_times(times, len(p), closed)
+
+
+def check_times(times, n_points: int, closed: bool) -> np.ndarray:
+    """Knot times as a float array: default 0, 1, ...; else 1-D, finite, strictly increasing,
+    with one entry per point (one more when closed: the time of return to the first point)."""
+    nt = n_points + (1 if closed else 0)
     if times is None:
-        t = np.arange(nt, dtype=float)
-    else:
+        return np.arange(nt, dtype=float)
+    try:
         t = np.asarray(times, dtype=float)
-        if t.ndim != 1 or len(t) != nt:
-            raise InvalidInputError(
-                f"`times` must be 1-D with {nt} entries for {len(p)} points"
-                f"{' (closed: one more, the time of return)' if closed else ''}, got shape "
-                f"{t.shape}"
-            )
-        if not np.all(np.isfinite(t)):
-            raise InvalidInputError("`times` contains NaN or Inf")
-        if np.any(np.diff(t) <= 0):
-            raise InvalidInputError("`times` must be strictly increasing")
-    return p, t
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"`times` must be numbers, got {times!r}") from None
+    if t.ndim != 1 or len(t) != nt:
+        raise InvalidInputError(
+            f"`times` must be 1-D with {nt} entries for {n_points} points"
+            f"{' (closed: one more, the time of return)' if closed else ''}, got shape "
+            f"{t.shape}"
+        )
+    if not np.all(np.isfinite(t)):
+        raise InvalidInputError("`times` contains NaN or Inf")
+    if np.any(np.diff(t) <= 0):
+        raise InvalidInputError("`times` must be strictly increasing")
+    return t
 
 
 def interpolate(

@@ -36,7 +36,10 @@ def weighted_kabsch(x: np.ndarray, y: np.ndarray, w: np.ndarray):
         Singular values of C, the last one signed by det(U V^T): ``s.sum(-1)`` is
         :math:`\max_R \operatorname{tr}((YR)^\top W X)`.
     """
-    c = np.einsum("...ki,k,...kj->...ij", y, w, x)
+    return _kabsch_from_cross(np.einsum("...ki,k,...kj->...ij", y, w, x))
+
+
+def _kabsch_from_cross(c: np.ndarray):
     u, s, vt = np.linalg.svd(c)
     sign = np.sign(np.linalg.det(u @ vt))
     sign = np.where(sign == 0, 1.0, sign)
@@ -111,6 +114,19 @@ class KendallShapes(Manifold):
     def inner(self, x, u, v):
         return np.einsum("k,...kd,...kd->...", self.weights, u, v)
 
+    def cross(self, a, b) -> np.ndarray:
+        """The dim×dim matrices :math:`A^\top M B`, shape (..., dim, dim).
+
+        With ``inner`` and ``centroid``, the only place the weights enter: a subclass that
+        represents points differently (e.g. :class:`morph.shapes.KeyframeSpan`) overrides these.
+        """
+        return np.einsum("...ki,k,...kj->...ij", a, self.weights, b)
+
+    def kabsch(self, x, y):
+        """Optimal proper rotation of y onto x and the signed singular values
+        (see :func:`weighted_kabsch`)."""
+        return _kabsch_from_cross(self.cross(y, x))
+
     def project(self, x) -> np.ndarray:
         """Pre-shape of a configuration: centred by the weighted centroid, unit weighted norm.
 
@@ -130,7 +146,7 @@ class KendallShapes(Manifold):
 
     def align(self, x, y) -> np.ndarray:
         """y turned by the proper rotation that brings it closest to x."""
-        r, _ = weighted_kabsch(x, y, self.weights)
+        r, _ = self.kabsch(x, y)
         return np.asarray(y, dtype=float) @ r
 
     # -- Riemannian operations ---------------------------------------------------------------
@@ -143,7 +159,7 @@ class KendallShapes(Manifold):
 
     def log(self, x, y):
         x = np.asarray(x, dtype=float)
-        r, s = weighted_kabsch(x, y, self.weights)
+        r, s = self.kabsch(x, y)
         if np.any(s[..., -2] + s[..., -1] <= CUT_LOCUS_TOL * s[..., 0]):
             raise CutLocusError(
                 "KendallShapes.log: the optimal rotation between the shapes is not unique"
@@ -168,7 +184,7 @@ class KendallShapes(Manifold):
         """
         x = np.asarray(x, dtype=float)
         v = np.asarray(v, dtype=float)
-        r, _ = weighted_kabsch(x, y, self.weights)
+        r, _ = self.kabsch(x, y)
         ys = np.asarray(y, dtype=float) @ r
         c = 1.0 + self.inner(x, x, ys)
         u = v - (self.inner(x, ys, v) / c)[..., None, None] * (x + ys)
@@ -184,8 +200,8 @@ class KendallShapes(Manifold):
         v = np.asarray(v, dtype=float)
         v = v - self.centroid(v)[..., None, :]
         v = v - self.inner(x, x, v)[..., None, None] * x
-        s = np.einsum("...ki,k,...kj->...ij", x, self.weights, x)
-        a = np.einsum("...ki,k,...kj->...ij", x, self.weights, v)
+        s = self.cross(x, x)
+        a = self.cross(x, v)
         lam, q = np.linalg.eigh(s)
         qt = np.swapaxes(q, -1, -2)
         b = qt @ (a - np.swapaxes(a, -1, -2)) @ q

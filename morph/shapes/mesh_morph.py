@@ -1,0 +1,289 @@
+"""Mesh morphing in Kendall shape space: keyframes in, C1 world-space frames out.
+
+A frame is
+
+    X(t) = c(t) + s(t) · Z(t) · O(t)
+
+with c the weighted centroid (a C1 curve in R^3), s the size (a C1 curve of log s), O an SO(3)
+curve, and Z(t) a pre-shape on the C1 shape curve. All four are built by
+:func:`morph.interpolate` with the same method, through the keyframes' values.
+
+The gauge (NOTES section 8): the shape curve is defined only up to rotation, and geodesic
+de Casteljau with an alignment at each step ends a segment on the next keyframe turned by some
+rotation. So the keyframe pre-shapes are first aligned in sequence (each onto the previous one),
+which gives the SO(3) keyframes O_j (the rotation back to each keyframe's world orientation), and
+every point of the shape curve is turned onto a *reference curve*: the Euclidean cubic spline of
+the aligned pre-shapes (no alignment inside). At a keyframe time that returns the aligned keyframe
+exactly; in between it is C1 because both curves are.
+
+Fast path: every pre-shape involved lies in the span of the K aligned keyframes, so the curves are
+built on :class:`~morph.shapes.span.KeyframeSpan` (3K×3 coefficients, O(K^2) per step), and the
+frames come out of one matrix product with a Kronecker-expanded basis (translation folded in).
+:func:`reference_frames` is the straightforward implementation on full vertex arrays; the tests
+check that both agree.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Iterator, Sequence
+from functools import cached_property
+
+import numpy as np
+
+from ..errors import CutLocusError, InvalidInputError, KeyframeError
+from ..manifolds import SO3, Euclidean, KendallShapes
+from ..spline import METHODS, PiecewiseBezier, check_times, interpolate
+from .keyframes import load_keyframes, write_sequence
+from .span import KeyframeSpan
+from .weights import vertex_weights
+
+__all__ = ["MeshMorph", "reference_frames", "BASELINES", "POSES"]
+
+#: Vertex-space baselines, for comparison: they ignore shape space and pose.
+BASELINES = ("linear", "vertex-spline")
+POSES = ("interpolate", "fixed")
+
+
+def _align_in_sequence(z: np.ndarray, full: KendallShapes):
+    """Turn each pre-shape onto the previous (aligned) one; return the aligned pre-shapes and
+    the rotations O_j with z_j = aligned_j @ O_j."""
+    aligned = [z[0]]
+    rotations = [np.eye(3)]
+    for j in range(1, len(z)):
+        r, _ = full.kabsch(aligned[-1], z[j])
+        aligned.append(z[j] @ r)
+        rotations.append(r.T)
+    return np.stack(aligned), np.stack(rotations)
+
+
+class MeshMorph:
+    """A C1 morph between keyframe meshes that share connectivity.
+
+    Parameters
+    ----------
+    keyframes : sequence
+        Paths, trimesh / pyvista meshes or (N, 3) vertex arrays (see :func:`load_keyframes`).
+    faces : array_like, shape (M, 3), optional
+        Needed when the keyframes are plain arrays.
+    times : array_like, optional
+        Keyframe times, strictly increasing, default 0, 1, ..., K - 1 (closed: K + 1 entries, the
+        last being the time of return to the first keyframe).
+    method : {"optimal", "alpha", "geodesic", "linear", "vertex-spline"}, default: "optimal"
+        The curve method in shape space (see :func:`morph.interpolate`), or one of the two vertex
+        baselines: "linear" (piecewise linear blend of vertex positions, what most animation tools
+        do) and "vertex-spline" (natural cubic spline of vertex positions).
+    closed : bool, default: False
+        Loop back to the first keyframe.
+    weights : "area", "uniform" or array_like, default: "area"
+        Vertex weights of the shape metric (see :func:`vertex_weights`).
+    pose : {"interpolate", "fixed"}, default: "interpolate"
+        "interpolate": centroid, size (log scale) and orientation (SO(3)) follow C1 curves through
+        the keyframes' values, so every keyframe is reproduced in world coordinates. "fixed":
+        every frame in the first keyframe's position and orientation; only shape and size change.
+
+    Examples
+    --------
+    >>> from morph import MeshMorph
+    >>> m = MeshMorph.from_files(["a.obj", "b.obj", "c.obj"])   # doctest: +SKIP
+    >>> frames = m.frames(m.sample_times(60))                   # doctest: +SKIP
+    """
+
+    def __init__(
+        self,
+        keyframes: Sequence,
+        faces=None,
+        times=None,
+        method: str = "optimal",
+        closed: bool = False,
+        weights="area",
+        pose: str = "interpolate",
+    ):
+        if method not in METHODS + BASELINES:
+            raise InvalidInputError(
+                f"`method` must be one of {', '.join(METHODS + BASELINES)}, got {method!r}")
+        if pose not in POSES:
+            raise InvalidInputError(f"`pose` must be one of {', '.join(POSES)}, got {pose!r}")
+        vertices, self.faces = load_keyframes(keyframes, faces)
+        self.keyframes = np.stack(vertices)
+        self.method, self.closed, self.pose = method, bool(closed), pose
+        self.times = check_times(times, len(vertices), self.closed)
+        self.weights = vertex_weights(vertices, self.faces, weights)
+        if method in BASELINES:
+            self._build_baseline()
+        else:
+            self._build_shape_morph()
+
+    @classmethod
+    def from_files(cls, paths: Iterable[str | os.PathLike], **options) -> MeshMorph:
+        """Morph between keyframe mesh files (OBJ/PLY/OFF...); options as for the constructor."""
+        return cls(list(paths), **options)
+
+    # -- construction ------------------------------------------------------------------------
+    def _curve(self, points, manifold, method=None) -> PiecewiseBezier:
+        return interpolate(points, manifold, self.times, method or self.method, self.closed)
+
+    def _build_baseline(self) -> None:
+        k = len(self.keyframes)
+        # Blend weights as a curve through the unit vectors: linear -> hat functions,
+        # vertex-spline -> the natural (periodic) cubic spline's cardinal functions.
+        self.blend_curve = self._curve(np.eye(k), Euclidean(k),
+                                       "geodesic" if self.method == "linear" else "optimal")
+
+    def _build_shape_morph(self) -> None:
+        k, n, _ = self.keyframes.shape
+        full = KendallShapes(n, weights=self.weights)
+        self.centroids = full.centroid(self.keyframes)
+        centred = self.keyframes - self.centroids[:, None, :]
+        self.sizes = np.sqrt(full.inner(centred, centred, centred))
+        aligned, self.orientations = _align_in_sequence(centred / self.sizes[:, None, None], full)
+        self.aligned_preshapes = aligned
+        self.span = KeyframeSpan(aligned, self.weights)
+        coeffs = np.stack([self.span.keyframe(j) for j in range(k)])
+        try:
+            self.shape_curve = self._curve(coeffs, self.span)
+        except CutLocusError:
+            raise KeyframeError(
+                "two consecutive keyframes are at the maximal shape distance, where the "
+                "shape-space geodesic is not unique; add a keyframe in between") from None
+        self.reference_curve = self._curve(
+            coeffs, Euclidean(*self.span.point_shape),
+            "geodesic" if self.method == "geodesic" else "optimal")
+        self.log_size_curve = self._curve(np.log(self.sizes)[:, None], Euclidean(1))
+        if self.pose == "interpolate":
+            self.centroid_curve = self._curve(self.centroids, Euclidean(3))
+            try:
+                self.orientation_curve = self._curve(self.orientations, SO3())
+            except CutLocusError:
+                raise KeyframeError(
+                    "two consecutive keyframes are turned by a half-turn relative to each other: "
+                    "the direction of turning is ambiguous; add a keyframe in between or use "
+                    "pose='fixed'") from None
+
+    # -- evaluation --------------------------------------------------------------------------
+    @property
+    def n_vertices(self) -> int:
+        return self.keyframes.shape[1]
+
+    def sample_times(self, n_frames: int) -> np.ndarray:
+        """n_frames equally spaced times over the morph: [t_0, t_n] for an open morph, and
+        [t_0, t_n) for a closed one (its last frame would repeat the first)."""
+        if int(n_frames) < 1:
+            raise InvalidInputError(f"the number of frames must be at least 1, got {n_frames}")
+        return np.linspace(self.times[0], self.times[-1], int(n_frames), endpoint=not self.closed)
+
+    def _check_ts(self, ts) -> np.ndarray:
+        ts = np.atleast_1d(np.asarray(ts, dtype=float))
+        if ts.ndim != 1:
+            raise InvalidInputError(f"`ts` must be a 1-D array of times, got shape {ts.shape}")
+        return ts
+
+    def shape_coefficients(self, ts) -> np.ndarray:
+        """Gauge-fixed pre-shapes Z(t) as span coefficients, shape (F, 3K, 3)."""
+        a = self.shape_curve(ts)
+        r, _ = self.span.kabsch(self.reference_curve(ts), a)
+        return a @ r
+
+    def shapes(self, ts) -> np.ndarray:
+        """Pre-shapes Z(t) of the frames (centred, unit weighted norm), shape (F, N, 3)."""
+        if self.method in BASELINES:
+            full = KendallShapes(self.n_vertices, weights=self.weights)
+            return full.project(self.frames(ts))
+        return self.span.vertices(self.shape_coefficients(self._check_ts(ts)))
+
+    def _pose(self, ts):
+        """Size (F,), orientation (F, 3, 3) and centroid (F, 3) at each time."""
+        size = np.exp(self.log_size_curve(ts)[:, 0])
+        if self.pose == "interpolate":
+            return size, self.orientation_curve(ts), self.centroid_curve(ts)
+        f = len(ts)
+        return size, np.broadcast_to(self.orientations[0], (f, 3, 3)), np.broadcast_to(
+            self.centroids[0], (f, 3))
+
+    def _frame_coefficients(self, ts) -> np.ndarray:
+        """Rows of the frame GEMM: frame f = row f @ basis, shape (F, n_basis)."""
+        if self.method in BASELINES:
+            return self.blend_curve(ts)
+        z = self.shape_coefficients(ts)
+        size, rot, centre = self._pose(ts)
+        b = (z @ rot) * size[:, None, None]
+        return np.concatenate([b.reshape(len(ts), -1), centre], axis=1)
+
+    @cached_property
+    def _basis(self) -> np.ndarray:
+        """The matrix that turns coefficient rows into flattened frames (F, 3N).
+
+        Baselines: the keyframes themselves, (K, 3N). Shape morph: the Kronecker-expanded span
+        basis E[(3j + a, c), (n, b)] = P_j[n, a] δ_cb, plus three rows of ones that add the
+        centroid, (9K + 3, 3N): the whole frame, pose included, is one row times this matrix,
+        and all frames are one contiguous GEMM.
+        """
+        n = self.n_vertices
+        if self.method in BASELINES:
+            return self.keyframes.reshape(len(self.keyframes), 3 * n)
+        pf = self.span.basis_flat  # (N, 3K)
+        expanded = np.zeros((pf.shape[1], 3, n, 3))
+        for c in range(3):
+            expanded[:, c, :, c] = pf.T
+        ones = np.zeros((3, n, 3))
+        for c in range(3):
+            ones[c, :, c] = 1.0
+        return np.concatenate([expanded.reshape(-1, 3 * n), ones.reshape(3, 3 * n)])
+
+    def _basis_as(self, dtype) -> np.ndarray:
+        dtype = np.dtype(dtype)
+        if dtype == np.float64:
+            return self._basis
+        cache = self.__dict__.setdefault("_basis_cache", {})
+        if dtype not in cache:
+            cache[dtype] = self._basis.astype(dtype)
+        return cache[dtype]
+
+    def frames(self, ts, dtype=np.float64) -> np.ndarray:
+        """Vertices of the frames at times ts, shape (len(ts), N, 3), in one matrix product."""
+        ts = self._check_ts(ts)
+        rows = self._frame_coefficients(ts).astype(dtype, copy=False)
+        return (rows @ self._basis_as(dtype)).reshape(len(ts), self.n_vertices, 3)
+
+    def frame(self, t: float) -> np.ndarray:
+        """Vertices of the frame at time t, shape (N, 3)."""
+        return self.frames(np.array([float(t)]))[0]
+
+    def iter_frames(self, ts, chunk: int = 16, dtype=np.float64) -> Iterator[np.ndarray]:
+        """Frames one at a time, computed ``chunk`` at a time: memory does not grow with len(ts)."""
+        ts = self._check_ts(ts)
+        for start in range(0, len(ts), chunk):
+            yield from self.frames(ts[start : start + chunk], dtype=dtype)
+
+    def export(self, directory, n_frames: int | None = None, ts=None, fmt: str = "ply"):
+        """Write the mesh sequence (frames with the keyframes' faces) as PLY or OBJ files."""
+        if ts is None:
+            ts = self.sample_times(n_frames if n_frames is not None else 60)
+        return write_sequence(directory, self.iter_frames(ts), self.faces, fmt=fmt)
+
+    def __repr__(self) -> str:
+        k, n, _ = self.keyframes.shape
+        return (f"MeshMorph({k} keyframes, {n} vertices, method={self.method!r}, "
+                f"pose={self.pose!r}{', closed' if self.closed else ''})")
+
+
+def reference_frames(morph: MeshMorph, ts) -> np.ndarray:
+    """The frames of a morph computed the straightforward way, on full vertex arrays.
+
+    Same construction as :class:`MeshMorph` but with no span trick: the shape curve is built and
+    evaluated with geodesic de Casteljau on (N, 3) pre-shapes in ``KendallShapes(N, weights)``,
+    the reference curve on (N, 3) arrays, and the pose applied vertex by vertex array. O(N) per
+    de Casteljau step: slow, and the oracle for the fast path.
+    """
+    ts = np.atleast_1d(np.asarray(ts, dtype=float))
+    if morph.method in BASELINES:
+        curve = morph._curve(morph.keyframes, Euclidean(morph.n_vertices, 3),
+                             "geodesic" if morph.method == "linear" else "optimal")
+        return curve(ts)
+    full = KendallShapes(morph.n_vertices, weights=morph.weights)
+    shape = morph._curve(morph.aligned_preshapes, full)(ts)
+    ref_method = "geodesic" if morph.method == "geodesic" else "optimal"
+    reference = morph._curve(morph.aligned_preshapes, Euclidean(morph.n_vertices, 3), ref_method)
+    r, _ = full.kabsch(reference(ts), shape)
+    size, rot, centre = morph._pose(ts)
+    return centre[:, None, :] + size[:, None, None] * (shape @ r @ rot)

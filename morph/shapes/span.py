@@ -1,0 +1,86 @@
+"""Kendall shapes in the span of a few keyframes: the fast path of the mesh morph.
+
+Every point that Exp, Log, weighted Kabsch, transport and geodesic de Casteljau produce from
+keyframe pre-shapes P_1..P_K (each N×3) is of the form X = sum_j P_j A_j with 3×3 matrices A_j
+(a great-circle step is a linear combination; an alignment multiplies every A_j by one rotation).
+So a pre-shape can be stored as its (3K, 3) coefficient array A, and every weighted product needs
+only the Gram matrix G = [P_j^T M P_l] (3K × 3K, computed once):
+
+    <X, Y>_M = tr(A^T G B),        X^T M Y = A^T G B.
+
+:class:`KeyframeSpan` is :class:`~morph.manifolds.KendallShapes` with exactly these two products
+swapped in, so the generic interpolation code runs on it unchanged, each step costing O(K^2)
+instead of O(N), and the vertices of all frames come out of one matrix product.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InvalidInputError, NotOnManifoldError
+from ..manifolds import KendallShapes
+
+__all__ = ["KeyframeSpan"]
+
+
+class KeyframeSpan(KendallShapes):
+    """Pre-shapes X = sum_j P_j A_j, stored as coefficient arrays A of shape (3K, 3).
+
+    Parameters
+    ----------
+    basis : ndarray, shape (K, N, dim)
+        The keyframe pre-shapes P_j (centred, unit weighted norm).
+    weights : ndarray, shape (N,)
+
+    Notes
+    -----
+    The keyframe P_j itself is the coefficient array with an identity block at rows
+    3j..3j+2 (see :meth:`keyframe`). Points are never projected from configurations: they are
+    built by the manifold operations from the keyframes, which keeps them centred and in the span.
+    """
+
+    def __init__(self, basis: np.ndarray, weights: np.ndarray):
+        basis = np.asarray(basis, dtype=float)
+        kf, n, d = basis.shape
+        self.basis_flat = np.ascontiguousarray(basis.transpose(1, 0, 2).reshape(n, kf * d))
+        self.gram = self.basis_flat.T @ (np.asarray(weights)[:, None] * self.basis_flat)
+        self.weights = np.asarray(weights, dtype=float)
+        self.n_keyframes, self.n_vertices = kf, n
+        self.k, self.d = n, d
+        self.point_shape = (kf * d, d)
+        self.tangent_shape = (kf * d, d)
+        self.dim = d * n - d - 1 - d * (d - 1) // 2
+
+    def __repr__(self) -> str:
+        return f"KeyframeSpan({self.n_keyframes} keyframes, {self.n_vertices} vertices)"
+
+    def keyframe(self, j: int) -> np.ndarray:
+        """Coefficients of keyframe j, shape (3K, 3)."""
+        a = np.zeros(self.point_shape)
+        a[j * self.d : (j + 1) * self.d] = np.eye(self.d)
+        return a
+
+    def vertices(self, a: np.ndarray) -> np.ndarray:
+        """The (..., N, dim) configurations of coefficient arrays (..., 3K, dim)."""
+        return np.matmul(self.basis_flat, a)
+
+    def inner(self, x, u, v):
+        return np.einsum("...ia,ij,...ja->...", u, self.gram, v)
+
+    def cross(self, a, b):
+        return np.einsum("...ia,ij,...jb->...ab", a, self.gram, b)
+
+    def centroid(self, x):
+        # Every combination of centred keyframes is centred.
+        x = np.asarray(x)
+        return np.zeros(x.shape[:-2] + (self.d,))
+
+    def project(self, x):
+        raise InvalidInputError("KeyframeSpan points are built from its keyframes, not projected")
+
+    def check_point(self, x, name="x"):
+        x = self._check_shape(x, self.point_shape, name)
+        n = np.sqrt(self.inner(x, x, x))
+        if np.any(np.abs(n - 1.0) > 1e-8):
+            raise NotOnManifoldError(f"`{name}` is not a unit pre-shape of {self!r}")
+        return x
