@@ -1,0 +1,153 @@
+"""Generate the example keyframe sets in this folder (reproducible: no randomness, fixed sizes).
+
+    python meshes/generate.py
+
+Two procedurally built meshes, posed into keyframes with libigl's ARAP (as-rigid-as-possible)
+deformation driven by a handful of handle vertices:
+
+- ``tube/``: a capped tube (3,074 vertices) that bends into an arc, an S and a twist.
+- ``starfish/``: a five-armed star (2,562 vertices) whose arms lift and curl, while the whole
+  body also travels, grows and turns by 110 degrees between keyframes (330 degrees in all).
+
+All keyframes of a set share vertex order and faces. Files are binary PLY.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import igl
+import numpy as np
+import trimesh
+from scipy.spatial.transform import Rotation
+
+HERE = Path(__file__).resolve().parent
+
+
+def capped_tube(n_around: int = 48, n_along: int = 64, radius: float = 0.3, length: float = 3.0):
+    """Vertices and faces of a closed tube along z, from z = 0 to z = length."""
+    phi = np.linspace(0, 2 * np.pi, n_around, endpoint=False)
+    z = np.linspace(0, length, n_along)
+    ring = np.c_[radius * np.cos(phi), radius * np.sin(phi)]
+    v = np.concatenate([np.c_[ring, np.full(n_around, zi)] for zi in z])
+    v = np.vstack([v, [0, 0, 0], [0, 0, length]])
+    faces = []
+    for i in range(n_along - 1):
+        for j in range(n_around):
+            a, b = i * n_around + j, i * n_around + (j + 1) % n_around
+            c, d = a + n_around, b + n_around
+            faces += [[a, b, d], [a, d, c]]
+    bottom, top = len(v) - 2, len(v) - 1
+    last = (n_along - 1) * n_around
+    for j in range(n_around):
+        faces.append([bottom, (j + 1) % n_around, j])
+        faces.append([top, last + j, last + (j + 1) % n_around])
+    return v, np.array(faces, dtype=np.int64)
+
+
+def starfish(arms: int = 5):
+    """A flat five-armed star from a subdivided icosahedron."""
+    sphere = trimesh.creation.icosphere(subdivisions=4)
+    v = np.asarray(sphere.vertices, dtype=float)
+    phi = np.arctan2(v[:, 1], v[:, 0])
+    bump = np.maximum(0.0, np.cos(arms * phi / 2) ** 2) ** 4
+    r = 0.55 + 1.45 * bump
+    v = np.c_[v[:, 0] * r, v[:, 1] * r, v[:, 2] * 0.28 * (1.2 - 0.5 * bump)]
+    return v, np.asarray(sphere.faces, dtype=np.int64)
+
+
+def arap(v, f, handles, targets, iterations: int = 60):
+    """ARAP deformation of (v, f) moving the handle vertices to targets."""
+    data = igl.ARAPData()
+    data.max_iter = iterations
+    b = np.asarray(handles, dtype=np.int32)
+    igl.arap_precomputation(v, f, 3, b, data)
+    return igl.arap_solve(np.asarray(targets, dtype=float), data, v.copy())
+
+
+def tube_keyframes():
+    v, f = capped_tube()
+    n_around, length = 48, 3.0
+    z = v[:, 2]
+    base = np.flatnonzero(z < 1e-9)
+    tip = np.flatnonzero(z > length - 1e-9)
+    mid = np.flatnonzero(np.abs(z - z[np.argmin(np.abs(z - length / 2))]) < 1e-9)
+    handles = np.r_[base, mid, tip]
+
+    def pose(mid_shift, tip_rot, tip_pos, mid_rot=(0, 0, 0)):
+        rm, rt = Rotation.from_rotvec(mid_rot), Rotation.from_rotvec(tip_rot)
+        mid_c = np.array([0, 0, length / 2])
+        targets = np.r_[v[base],
+                        rm.apply(v[mid] - mid_c) + mid_c + mid_shift,
+                        rt.apply(v[tip] - [0, 0, length]) + tip_pos]
+        return arap(v, f, handles, targets)
+
+    keys = [
+        v.copy(),
+        # arc: the tip turns 90 degrees and comes down to the side
+        pose([0.5, 0, -0.15], [0, np.pi / 2, 0], [1.9, 0, 1.9], [0, np.pi / 4, 0]),
+        # S: middle to one side, tip back over the base
+        pose([0.7, 0, -0.1], [0, 0, 0], [0, 0, 2.9], [0, -0.5, 0]),
+        # twist and lean: tip turned 150 degrees about the axis, leaning in y
+        pose([0, 0.35, 0], [0, 0, 2.6], [0, 0.9, 2.8], [0, 0, 1.2]),
+    ]
+    return keys, f
+
+
+def starfish_keyframes():
+    v, f = starfish()
+    r = np.hypot(v[:, 0], v[:, 1])
+    phi = np.arctan2(v[:, 1], v[:, 0])
+    arm_dirs = np.arange(5) * 2 * np.pi / 5
+    tips = [np.flatnonzero((r > 1.75) & (np.abs(np.angle(np.exp(1j * (phi - a)))) < 0.12))
+            for a in arm_dirs]
+    centre = np.flatnonzero(r < 0.25)
+    handles = np.concatenate([centre, *tips])
+
+    def pose(lifts, curls):
+        targets = [v[centre]]
+        for a, idx, lift, curl in zip(arm_dirs, tips, lifts, curls, strict=True):
+            radial = np.array([np.cos(a), np.sin(a), 0.0])
+            # curl: the tip swings up and inwards about the arm's tangent axis
+            axis = np.array([-np.sin(a), np.cos(a), 0.0])
+            pivot = 0.9 * radial
+            rot = Rotation.from_rotvec(-curl * axis)
+            targets.append(rot.apply(v[idx] - pivot) + pivot + [0, 0, lift])
+        return arap(v, f, handles, np.concatenate(targets))
+
+    shapes = [
+        v.copy(),
+        pose([0.6, 0.0, 0.6, 0.0, 0.0], [0.6, 0, 0.6, 0, 0]),
+        pose([0.0, 0.5, 0.0, 0.5, 0.8], [0, 1.0, 0, 1.0, 1.2]),
+        pose([0.3, 0.3, 0.3, 0.3, 0.3], [0.9, 0.9, 0.9, 0.9, 0.9]),
+        pose([-0.4, 0.2, 0.7, -0.2, 0.1], [-0.3, 0.4, 1.1, -0.2, 0.5]),
+    ]
+    # Travel, grow and turn: 110 degrees about a tilted axis between consecutive keyframes.
+    axis = np.array([0.3, 1.0, 0.4]) / np.linalg.norm([0.3, 1.0, 0.4])
+    keys = []
+    for j, s in enumerate(shapes):
+        rot = Rotation.from_rotvec(np.deg2rad(110 * j) * axis)
+        scale = [1.0, 1.25, 1.5, 1.3, 1.1][j]
+        shift = np.array([2.5 * np.cos(j * 1.2), 1.5 * np.sin(j * 1.2), 0.6 * j])
+        keys.append(scale * rot.apply(s) + shift)
+    return keys, f
+
+
+def write(name: str, keys, faces) -> None:
+    folder = HERE / name
+    folder.mkdir(exist_ok=True)
+    for old in folder.glob(f"{name}-*.ply"):
+        old.unlink()
+    for j, v in enumerate(keys, start=1):
+        mesh = trimesh.Trimesh(vertices=v, faces=faces, process=False)
+        mesh.export(folder / f"{name}-{j}.ply", encoding="binary")
+    print(f"{name}: {len(keys)} keyframes, {len(keys[0])} vertices, {len(faces)} faces")
+
+
+def main() -> None:
+    write("tube", *tube_keyframes())
+    write("starfish", *starfish_keyframes())
+
+
+if __name__ == "__main__":
+    main()
