@@ -67,7 +67,7 @@ def arap(v, f, handles, targets, iterations: int = 60):
 
 def tube_keyframes():
     v, f = capped_tube()
-    n_around, length = 48, 3.0
+    length = 3.0
     z = v[:, 2]
     base = np.flatnonzero(z < 1e-9)
     tip = np.flatnonzero(z > length - 1e-9)

@@ -394,6 +394,8 @@ def interpolate(
     nxt = [(i + 1) % npts for i in range(len(h))]
 
     if method == "geodesic" or (npts == 2 and not closed):
+        # Fail here, not at evaluation, if a segment has no unique geodesic (cut locus).
+        _chords(manifold, p, closed)
         segments = [np.stack([p[i], p[j]]) for i, j in enumerate(nxt)]
         return PiecewiseBezier(manifold, t, segments, closed, method)
 

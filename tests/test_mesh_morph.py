@@ -1,0 +1,261 @@
+"""MeshMorph: keyframes reproduced, C1 vertex trajectories, equivariance, geodesics, pose."""
+
+import numpy as np
+import pytest
+from conftest import BUNDLED_SETS, bundled_paths, pose_paths, small_tube
+from scipy.spatial.transform import Rotation
+
+from morph import InvalidInputError, KendallShapes, KeyframeError, MeshMorph, reference_frames
+from morph.shapes import load_keyframes
+
+SHAPE_METHODS = ["optimal", "alpha", "geodesic"]
+ALL_METHODS = SHAPE_METHODS + ["linear", "vertex-spline"]
+
+
+def rel_rms(a, b):
+    return np.sqrt(np.mean((a - b) ** 2)) / np.sqrt(np.mean((b - b.mean(axis=0)) ** 2))
+
+
+def velocity_jump(morph, t, eps=1e-4):
+    """Relative jump of the one-sided vertex velocities at t (second-order one-sided FD)."""
+    x = morph.frames([t - 2 * eps, t - eps, t, t + eps, t + 2 * eps])
+    right = (-3 * x[2] + 4 * x[3] - x[4]) / (2 * eps)
+    left = (3 * x[2] - 4 * x[1] + x[0]) / (2 * eps)
+    return np.linalg.norm(right - left) / max(np.linalg.norm(right), np.linalg.norm(left))
+
+
+def _sets(request_name):
+    if request_name == "generated":
+        return None
+    if request_name in BUNDLED_SETS:
+        return bundled_paths(request_name)
+    return pose_paths(request_name)
+
+
+SETS = ["generated", "tube", "starfish", "cylinder", "cheburashka", "wolf"]
+
+
+@pytest.fixture(params=SETS)
+def keyframe_set(request, generated):
+    paths = _sets(request.param)
+    if paths is None:
+        return generated
+    return load_keyframes(paths)
+
+
+def _nonuniform(k, closed):
+    return np.cumsum(np.r_[0.0, np.linspace(0.6, 1.7, k - 1 + closed)])
+
+
+@pytest.mark.parametrize("method", ALL_METHODS)
+@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+def test_keyframes_are_reproduced(keyframe_set, method, closed):
+    keys, faces = keyframe_set
+    times = _nonuniform(len(keys), closed)
+    m = MeshMorph(keys, faces, times=times, method=method, closed=closed)
+    for i, t in enumerate(times):
+        assert rel_rms(m.frame(t), keys[i % len(keys)]) <= 1e-9
+
+
+@pytest.mark.parametrize("method", ["optimal", "alpha"])
+@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+@pytest.mark.parametrize("timing", ["uniform", "nonuniform"])
+def test_vertex_trajectories_are_c1(keyframe_set, method, closed, timing):
+    keys, faces = keyframe_set
+    times = _nonuniform(len(keys), closed) if timing == "nonuniform" else None
+    m = MeshMorph(keys, faces, times=times, method=method, closed=closed)
+    knots = m.times if closed else m.times[1:-1]
+    for t in knots:
+        assert velocity_jump(m, t) <= 1e-5, t
+
+
+def test_linear_baseline_is_not_c1(generated):
+    m = MeshMorph(*generated, method="linear")
+    assert velocity_jump(m, 1.0) > 1e-2
+
+
+@pytest.mark.parametrize("method", ALL_METHODS)
+@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+def test_fast_path_equals_reference(keyframe_set, method, closed):
+    keys, faces = keyframe_set
+    m = MeshMorph(keys, faces, method=method, closed=closed)
+    ts = np.linspace(m.times[0], m.times[-1], 23)
+    ref = reference_frames(m, ts)
+    scale = np.abs(ref).max()
+    np.testing.assert_allclose(m.frames(ts), ref, atol=1e-10 * scale, rtol=0)
+    lazy = np.stack(list(m.iter_frames(ts, chunk=5)))
+    # chunks are separate matrix products: equal up to BLAS rounding
+    np.testing.assert_allclose(lazy, m.frames(ts), atol=1e-13 * scale, rtol=0)
+
+
+def _similarity(seed):
+    rng = np.random.default_rng(seed)
+    return Rotation.random(random_state=rng).as_matrix(), rng.uniform(0.2, 5.0), rng.normal(size=3)
+
+
+@pytest.mark.parametrize("method", SHAPE_METHODS + ["linear", "vertex-spline"])
+@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+def test_similarity_equivariance(generated, method, closed):
+    keys, faces = generated
+    r, s, b = _similarity(1)
+    m1 = MeshMorph(keys, faces, method=method, closed=closed)
+    m2 = MeshMorph([s * k @ r + b for k in keys], faces, method=method, closed=closed)
+    ts = np.linspace(m1.times[0], m1.times[-1], 17)
+    f1, f2 = m1.frames(ts), m2.frames(ts)
+    scale = np.abs(f2).max()
+    np.testing.assert_allclose(f2, s * f1 @ r + b, atol=1e-9 * scale, rtol=0)
+
+
+@pytest.mark.parametrize("method", SHAPE_METHODS)
+def test_fixed_pose_shapes_ignore_rigid_motions(generated, method):
+    keys, faces = generated
+    moved = []
+    for j, k in enumerate(keys):
+        r, _, b = _similarity(10 + j)
+        moved.append(k @ r + 5 * b)
+    m1 = MeshMorph(keys, faces, method=method, pose="fixed")
+    m2 = MeshMorph(moved, faces, method=method, pose="fixed")
+    space = KendallShapes(len(keys[0]), weights=m1.weights)
+    ts = np.linspace(0, 3, 19)
+    f1, f2 = m1.frames(ts), m2.frames(ts)
+    assert np.max(space.dist(space.project(f1), space.project(f2))) <= 1e-9
+    # every frame in the first keyframe's place: its centroid and orientation
+    np.testing.assert_allclose(space.centroid(f2), np.broadcast_to(space.centroid(moved[0]),
+                                                                   (19, 3)), atol=1e-12)
+    z = space.project(f2)
+    for zi in z[::6]:
+        r, _ = space.kabsch(space.project(moved[0]), zi)
+        assert Rotation.from_matrix(r).magnitude() < 1.0  # not flipped away from keyframe 0
+
+
+@pytest.mark.parametrize("method", SHAPE_METHODS)
+@pytest.mark.parametrize("pose", ["interpolate", "fixed"])
+def test_two_keyframes_follow_the_shape_geodesic(generated, method, pose):
+    keys, faces = generated
+    m = MeshMorph([keys[0], keys[3]], faces, method=method, pose=pose)
+    space = KendallShapes(len(keys[0]), weights=m.weights)
+    k0, k1 = space.project(keys[0]), space.project(keys[3])
+    d = space.dist(k0, k1)
+    ts = np.linspace(0, 1, 21)
+    np.testing.assert_allclose(space.dist(space.project(m.frames(ts)), k0), ts * d, atol=1e-8)
+
+
+def _weighted_rms_radius(frames, w):
+    c = np.einsum("n,fnd->fd", w, frames) / w.sum()
+    return np.sqrt(np.einsum("n,fnd->f", w, (frames - c[:, None]) ** 2) / w.sum())
+
+
+def test_half_turn_keeps_size_while_linear_collapses(generated):
+    keys, faces = generated
+    k0 = keys[0]
+    # a half-turn about an axis across the tube: a linear blend squashes it onto that axis
+    k1 = Rotation.from_rotvec([np.pi, 0, 0]).apply(keys[1] - keys[1].mean(0)) + [0.5, 0, 0]
+    ts = np.linspace(0, 1, 41)
+    m = MeshMorph([k0, k1], faces)
+    lin = MeshMorph([k0, k1], faces, method="linear")
+    radii = _weighted_rms_radius(np.stack([k0, k1]), m.weights)
+    r_morph = _weighted_rms_radius(m.frames(ts), m.weights)
+    assert np.all(r_morph >= radii.min() * (1 - 1e-9))
+    assert np.all(r_morph <= radii.max() * (1 + 1e-9))
+    r_lin = _weighted_rms_radius(lin.frames(ts), m.weights)
+    assert r_lin.min() < 0.6 * radii.min()  # the linear blend collapses half-way
+
+
+def test_exact_half_turn_is_a_clear_error(generated):
+    keys, faces = generated
+    k1 = Rotation.from_rotvec([np.pi, 0, 0]).apply(keys[1])  # keys[1] has no symmetry
+    with pytest.raises(KeyframeError, match="half-turn"):
+        MeshMorph([keys[1], k1], faces)
+    # with pose="fixed" the orientation is not interpolated: fine
+    MeshMorph([keys[1], k1], faces, pose="fixed")
+
+
+def test_large_turns_do_not_flip_or_shrink():
+    """The starfish turns by ~110 degrees between keyframes: sizes stay in range throughout."""
+    m = MeshMorph.from_files(bundled_paths("starfish"))
+    frames = m.frames(m.sample_times(200))
+    r = _weighted_rms_radius(frames, m.weights)
+    assert r.min() > 0.95 * m.sizes.min() and r.max() < 1.05 * m.sizes.max()
+    lin = MeshMorph.from_files(bundled_paths("starfish"), method="linear")
+    assert _weighted_rms_radius(lin.frames(m.sample_times(200)), m.weights).min() < 0.9 * r.min()
+
+
+def test_weights_options(generated):
+    keys, faces = generated
+    area = MeshMorph(keys, faces).weights
+    uniform = MeshMorph(keys, faces, weights="uniform").weights
+    assert abs(area.sum() - 1) < 1e-12 and np.all(area > 0)
+    np.testing.assert_allclose(uniform, 1 / len(keys[0]))
+    custom = MeshMorph(keys, faces, weights=np.arange(1.0, len(keys[0]) + 1)).weights
+    assert custom[-1] > custom[0]
+    # area weights do not depend on the keyframes' sizes
+    scaled = MeshMorph([k * (j + 1) for j, k in enumerate(keys)], faces).weights
+    np.testing.assert_allclose(scaled, area, rtol=1e-12)
+    with pytest.raises(InvalidInputError, match="weights"):
+        MeshMorph(keys, faces, weights="volume")
+    with pytest.raises(InvalidInputError, match="weights"):
+        MeshMorph(keys, faces, weights=np.ones(3))
+
+
+def test_options_are_checked(generated):
+    keys, faces = generated
+    with pytest.raises(InvalidInputError, match="method"):
+        MeshMorph(keys, faces, method="cubic")
+    with pytest.raises(InvalidInputError, match="pose"):
+        MeshMorph(keys, faces, pose="free")
+    with pytest.raises(InvalidInputError, match="strictly increasing"):
+        MeshMorph(keys, faces, times=[0, 1, 1, 2])
+    with pytest.raises(InvalidInputError, match=r"\[0, 3\]"):
+        MeshMorph(keys, faces).frame(4.0)
+
+
+def test_closed_morph_is_periodic(generated):
+    m = MeshMorph(*generated, closed=True)
+    assert len(m.times) == 5
+    np.testing.assert_allclose(m.frame(4.0), m.frame(0.0), atol=1e-12)
+    assert len(m.sample_times(10)) == 10 and m.sample_times(10)[-1] < 4.0
+
+
+def test_float32_and_mesh_objects_are_accepted(generated):
+    import pyvista as pv
+    import trimesh
+
+    keys, faces = generated
+    ref = MeshMorph(keys, faces).frames([0.5, 1.5])
+    m32 = MeshMorph([k.astype(np.float32) for k in keys], faces.astype(np.int32))
+    np.testing.assert_allclose(m32.frames([0.5, 1.5]), ref, atol=1e-5)
+    tm = [trimesh.Trimesh(k, faces, process=False) for k in keys]
+    np.testing.assert_allclose(MeshMorph(tm).frames([0.5, 1.5]), ref, atol=1e-12)
+    pvm = [pv.PolyData(k, np.c_[np.full(len(faces), 3), faces].ravel()) for k in keys]
+    np.testing.assert_allclose(MeshMorph(pvm).frames([0.5, 1.5]), ref, atol=1e-12)
+
+
+def test_frames_in_float32(generated):
+    m = MeshMorph(*generated)
+    ts = np.linspace(0, 3, 7)
+    f32 = m.frames(ts, dtype=np.float32)
+    assert f32.dtype == np.float32
+    np.testing.assert_allclose(f32, m.frames(ts), atol=1e-5)
+
+
+def test_export_writes_readable_sequence(tmp_path, generated):
+    keys, faces = generated
+    m = MeshMorph(keys, faces)
+    for fmt in ("ply", "obj"):
+        paths = m.export(tmp_path / fmt, n_frames=7, fmt=fmt)
+        assert len(paths) == 7 and all(p.suffix == f".{fmt}" for p in paths)
+        verts, f = load_keyframes(paths)
+        np.testing.assert_array_equal(f, faces)
+        np.testing.assert_allclose(verts[3], m.frame(m.sample_times(7)[3]), atol=1e-6)
+        assert not list((tmp_path / fmt).glob(".*part"))
+
+
+def test_shapes_are_preshapes(generated):
+    m = MeshMorph(*generated)
+    space = KendallShapes(len(generated[0][0]), weights=m.weights)
+    space.check_point(m.shapes(np.linspace(0, 3, 5)))
+
+
+def test_small_generated_mesh_helper_is_valid():
+    v, f = small_tube()
+    assert f.max() == len(v) - 1
