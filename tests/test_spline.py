@@ -193,23 +193,11 @@ def test_optimal_energy_is_lowest_in_the_plane():
     assert abs(acceleration_energy(c, 4000) - e["optimal"]) < 1e-3 * e["optimal"]
 
 
-def _paper_examples():
-    """Data in the spirit of the 2014 slides (values reported in benchmarks/RESULTS.md)."""
-    from scipy.spatial.transform import Rotation
-
-    s2 = np.array([[0, 0, 1], [0, -1, 0], [-1, 0, 0], [0, 0, -1.0]])  # Bergmann & Gousenbourger
-    angles = np.array([[0, 0, 0], [0.9, 0.2, 0], [1.2, 1.4, 0.3], [0.4, 2.2, 1.0], [0.0, 2.6, 2.2]])
-    so3 = Rotation.from_euler("xyz", angles).as_matrix()
-    k = KendallShapes(5, dim=2)
-    base = np.array([[0, 0], [2, 0], [2, 1], [1, 2], [0, 1.0]])
-    kend = np.stack([k.project(base + np.array([[0, 0], [0, 0], [a, 0], [0, a], [-a, a / 2]]))
-                     for a in (0.0, 0.8, -0.3, 1.2, 0.2)])
-    return {"S2": (Sphere(2), s2), "SO3": (SO3(), so3), "Kendall": (k, kend)}
-
-
-@pytest.mark.parametrize("name", ["S2", "SO3", "Kendall"])
+@pytest.mark.parametrize("name", ["S2", "SO3", "shapes"])
 def test_energy_ranking_on_paper_examples(name):
-    m, p = _paper_examples()[name]
+    from morph.examples import paper_examples
+
+    m, p = paper_examples()[name]
     e = {meth: acceleration_energy(interpolate(p, m, method=meth)) for meth in
          ("optimal", "alpha", "geodesic")}
     assert e["optimal"] <= e["alpha"] < e["geodesic"], e

@@ -267,23 +267,30 @@ class MeshMorph:
                 f"pose={self.pose!r}{', closed' if self.closed else ''})")
 
 
-def reference_frames(morph: MeshMorph, ts) -> np.ndarray:
+def reference_frames(morph: MeshMorph, ts, chunk: int = 8) -> np.ndarray:
     """The frames of a morph computed the straightforward way, on full vertex arrays.
 
     Same construction as :class:`MeshMorph` but with no span trick: the shape curve is built and
     evaluated with geodesic de Casteljau on (N, 3) pre-shapes in ``KendallShapes(N, weights)``,
-    the reference curve on (N, 3) arrays, and the pose applied vertex by vertex array. O(N) per
-    de Casteljau step: slow, and the oracle for the fast path.
+    the reference curve on (N, 3) arrays, and the pose applied to the vertex arrays. O(N) per
+    de Casteljau step: slow, and the oracle for the fast path. Evaluated ``chunk`` frames at a
+    time to bound memory.
     """
     ts = np.atleast_1d(np.asarray(ts, dtype=float))
+    n = morph.n_vertices
     if morph.method in BASELINES:
-        curve = morph._curve(morph.keyframes, Euclidean(morph.n_vertices, 3),
+        curve = morph._curve(morph.keyframes, Euclidean(n, 3),
                              "geodesic" if morph.method == "linear" else "optimal")
-        return curve(ts)
-    full = KendallShapes(morph.n_vertices, weights=morph.weights)
-    shape = morph._curve(morph.aligned_preshapes, full)(ts)
+        return np.concatenate([curve(ts[i : i + chunk]) for i in range(0, len(ts), chunk)])
+    full = KendallShapes(n, weights=morph.weights)
+    shape = morph._curve(morph.aligned_preshapes, full)
     ref_method = "geodesic" if morph.method == "geodesic" else "optimal"
-    reference = morph._curve(morph.aligned_preshapes, Euclidean(morph.n_vertices, 3), ref_method)
-    r, _ = full.kabsch(reference(ts), shape)
-    size, rot, centre = morph._pose(ts)
-    return centre[:, None, :] + size[:, None, None] * (shape @ r @ rot)
+    reference = morph._curve(morph.aligned_preshapes, Euclidean(n, 3), ref_method)
+    out = np.empty((len(ts), n, 3))
+    for i in range(0, len(ts), chunk):
+        part = ts[i : i + chunk]
+        z = shape(part)
+        r, _ = full.kabsch(reference(part), z)
+        size, rot, centre = morph._pose(part)
+        out[i : i + chunk] = centre[:, None, :] + size[:, None, None] * (z @ r @ rot)
+    return out
