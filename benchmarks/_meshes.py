@@ -20,7 +20,7 @@ def tube_keyframes(n_vertices: int, n_keyframes: int, seed: int = 0):
     rng = np.random.default_rng(seed)
     keys = []
     z = v[:, 2] / 3.0
-    for j in range(n_keyframes):
+    for _ in range(n_keyframes):
         angle, twist = rng.uniform(-1.5, 1.5), rng.uniform(-1, 1)
         bend = Rotation.from_rotvec(np.c_[np.zeros_like(z), angle * z, twist * z])
         if abs(angle) < 1e-9:

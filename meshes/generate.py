@@ -9,7 +9,7 @@ deformation driven by a handful of handle vertices:
 - ``starfish/``: a five-armed star (2,562 vertices) whose arms lift and curl, while the whole
   body also travels, grows and turns by 110 degrees between keyframes (330 degrees in all).
 
-All keyframes of a set share vertex order and faces. Files are binary PLY.
+All keyframes of a set share vertex order and faces. Files are binary PLY, y up.
 """
 
 from __future__ import annotations
@@ -128,9 +128,13 @@ def starfish_keyframes():
     for j, s in enumerate(shapes):
         rot = Rotation.from_rotvec(np.deg2rad(110 * j) * axis)
         scale = [1.0, 1.25, 1.5, 1.3, 1.1][j]
-        shift = np.array([2.5 * np.cos(j * 1.2), 1.5 * np.sin(j * 1.2), 0.6 * j])
+        shift = np.array([1.2 * np.cos(j * 1.2), 0.8 * np.sin(j * 1.2), 0.3 * j])
         keys.append(scale * rot.apply(s) + shift)
     return keys, f
+
+
+#: Built z-up, written y-up (the OBJ convention, the renderer's default): (x, y, z) -> (x, z, -y).
+Y_UP = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])
 
 
 def write(name: str, keys, faces) -> None:
@@ -139,7 +143,7 @@ def write(name: str, keys, faces) -> None:
     for old in folder.glob(f"{name}-*.ply"):
         old.unlink()
     for j, v in enumerate(keys, start=1):
-        mesh = trimesh.Trimesh(vertices=v, faces=faces, process=False)
+        mesh = trimesh.Trimesh(vertices=v @ Y_UP, faces=faces, process=False)
         mesh.export(folder / f"{name}-{j}.ply", encoding="binary")
     print(f"{name}: {len(keys)} keyframes, {len(keys[0])} vertices, {len(faces)} faces")
 

@@ -6,12 +6,9 @@ from _helpers import MANIFOLDS, random_points, relative_jump
 from scipy.interpolate import CubicSpline
 
 from morph import (
-    SO3,
     Euclidean,
     InvalidInputError,
-    KendallShapes,
     NotOnManifoldError,
-    Sphere,
     acceleration_energy,
     interpolate,
 )

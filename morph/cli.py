@@ -1,0 +1,323 @@
+"""The ``morph`` command line: animate, export, info, demo, figures.
+
+Every error is one line on stderr and exit code 2, with no traceback and no partial output.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .errors import MorphError
+
+EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+ROOT = Path(__file__).resolve().parents[1]
+DEMO_SET = "starfish"
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (argparse's own prints the whole usage first)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+class _Formatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
+    pass
+
+
+# -- argument types -----------------------------------------------------------------------------
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected WIDTHxHEIGHT such as 640x480, got {text!r}") from None
+    if not (16 <= w <= 8192 and 16 <= h <= 8192):
+        raise argparse.ArgumentTypeError(f"width and height must be in 16..8192, got {text!r}")
+    return w, h
+
+
+def _times(text: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected comma-separated numbers, got {text!r}") from None
+
+
+def _positive(kind):
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if not value > 0:
+            raise argparse.ArgumentTypeError(f"must be positive, got {text}")
+        return value
+
+    parse.__name__ = kind.__name__
+    return parse
+
+
+def _camera_position(text: str):
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != 9:
+        raise argparse.ArgumentTypeError(
+            "expected 9 comma-separated numbers: eye x,y,z, focal point x,y,z, view-up x,y,z")
+    return tuple(tuple(values[i : i + 3]) for i in (0, 3, 6))
+
+
+# -- options shared by the commands -------------------------------------------------------------
+def _add_morph_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("morph")
+    g.add_argument("--method", default="optimal",
+                   choices=["optimal", "alpha", "geodesic", "linear", "vertex-spline"],
+                   help="curve method in shape space, or a vertex-space baseline")
+    g.add_argument("--times", type=_times, metavar="T0,T1,...",
+                   help="keyframe times (default 0,1,2,...; one more with --closed)")
+    g.add_argument("--closed", action="store_true", help="loop back to the first keyframe")
+    g.add_argument("--pose", default="interpolate", choices=["interpolate", "fixed"],
+                   help="interpolate position/size/orientation, or keep the first keyframe's")
+    g.add_argument("--weights", default="area", choices=["area", "uniform"],
+                   help="vertex weights of the shape metric")
+
+
+def _add_render_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("animation")
+    g.add_argument("-o", "--output", required=True, type=Path, metavar="OUT",
+                   help="output: .gif (looping), .mp4 (H.264) or a folder of PNGs")
+    g.add_argument("--fps", type=_positive(float), default=24.0, help="frames per second")
+    length = g.add_mutually_exclusive_group()
+    length.add_argument("--duration", type=_positive(float), metavar="S",
+                        help="length in seconds (default: 1 s per keyframe interval)")
+    length.add_argument("--frames", type=_positive(int), metavar="N", help="number of frames")
+    g.add_argument("--size", type=_size, default=(640, 480), metavar="WxH", help="frame size")
+    g.add_argument("--compare", choices=["linear", "vertex-spline"],
+                   help="render this vertex baseline side by side with the morph")
+    v = p.add_argument_group("look")
+    v.add_argument("--background", default="white", help="background colour")
+    v.add_argument("--color", default="#d8a47f", help="mesh colour")
+    v.add_argument("--flat", action="store_true", help="flat shading (default: smooth)")
+    v.add_argument("--edges", action="store_true", help="draw mesh edges")
+    v.add_argument("--azimuth", type=float, default=30.0, help="camera azimuth, degrees")
+    v.add_argument("--elevation", type=float, default=25.0, help="camera elevation, degrees")
+    v.add_argument("--zoom", type=_positive(float), default=1.0, help="camera zoom (>1: closer)")
+    v.add_argument("--up", default="y", choices=["x", "y", "z"], help="world axis pointing up")
+    v.add_argument("--camera-position", type=_camera_position, metavar="EX,EY,EZ,FX,FY,FZ,UX,UY,UZ",
+                   help="explicit camera (overrides azimuth/elevation/zoom)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
+
+def _build_morph(args, keyframes=None):
+    from .shapes import MeshMorph
+
+    return MeshMorph.from_files(keyframes or args.keyframes, times=args.times,
+                                method=args.method, closed=args.closed, weights=args.weights,
+                                pose=args.pose)
+
+
+def _n_frames(args, morph) -> int:
+    if args.frames:
+        return args.frames
+    seconds = args.duration or float(len(morph.times) - 1)
+    return max(1, round(seconds * args.fps))
+
+
+def _check_output(path: Path) -> None:
+    """Fail before any work on an output we could not write."""
+    from .render import output_kind
+
+    kind = output_kind(path)
+    if kind != "png" and path.is_dir():
+        raise MorphError(f"{path}: is a folder, expected a {kind.upper()} file")
+    parent = path.parent
+    if not parent.is_dir():
+        raise MorphError(f"{path}: the folder {parent} does not exist")
+
+
+def _animate(args, keyframes=None) -> int:
+    from .render import Camera, RenderStyle, render_morph
+
+    _check_output(args.output)
+    morph = _build_morph(args, keyframes)
+    compare = None
+    if args.compare:
+        from .shapes import MeshMorph
+
+        compare = MeshMorph(list(morph.keyframes), morph.faces, times=morph.times,
+                            method=args.compare, closed=morph.closed)
+    camera = Camera(azimuth=args.azimuth, elevation=args.elevation, zoom=args.zoom, up=args.up,
+                    position=args.camera_position)
+    style = RenderStyle(size=args.size, background=args.background, color=args.color,
+                        smooth=not args.flat, edges=args.edges)
+    info = render_morph(morph, args.output, n_frames=_n_frames(args, morph), fps=args.fps,
+                        compare=compare, camera=camera, style=style, quiet=args.quiet)
+    if not args.quiet:
+        print(f"wrote {info.path} ({info.n_frames} frames, {info.size[0]}x{info.size[1]})")
+    return 0
+
+
+def cmd_animate(args) -> int:
+    return _animate(args)
+
+
+def cmd_export(args) -> int:
+    from .render import _AtomicOutput
+
+    if args.output.exists() and not args.output.is_dir():
+        raise MorphError(f"{args.output}: exists and is not a folder")
+    morph = _build_morph(args)
+    target = _AtomicOutput(args.output, is_dir=True)
+    try:
+        from .shapes import write_sequence
+
+        ts = morph.sample_times(args.frames)
+        paths = write_sequence(target.tmp, morph.iter_frames(ts), morph.faces, fmt=args.format)
+        target.commit()
+    except BaseException:
+        target.discard()
+        raise
+    print(f"wrote {len(paths)} {args.format.upper()} files to {args.output}")
+    return 0
+
+
+def cmd_info(args) -> int:
+    from .manifolds import KendallShapes
+    from .shapes import load_keyframes, vertex_weights
+
+    vertices, faces = load_keyframes(args.keyframes)
+    names = [Path(p).name for p in args.keyframes]
+    print(f"{len(vertices)} keyframes, {len(vertices[0])} vertices, {len(faces)} faces each; "
+          "connectivity shared (same vertex count, identical faces)")
+    w = vertex_weights(vertices, faces, args.weights)
+    space = KendallShapes(len(vertices[0]), weights=w)
+    z = space.project(np.stack(vertices))
+    d = np.array([[space.dist(a, b) for b in z] for a in z])
+    width = max(len(n) for n in names)
+    print(f"\nRiemannian shape distances (radians, {args.weights} weights):")
+    print(" " * (width + 1) + " ".join(f"{i:>7d}" for i in range(len(names))))
+    for i, (name, row) in enumerate(zip(names, d, strict=True)):
+        print(f"{name:>{width}s} " + " ".join(f"{v:7.4f}" for v in row) + f"   ({i})")
+    return 0
+
+
+def cmd_demo(args) -> int:
+    folder = ROOT / "meshes" / DEMO_SET
+    keyframes = sorted(folder.glob(f"{DEMO_SET}-*.ply"))
+    if not keyframes:
+        raise MorphError(f"the example meshes are missing from {folder}")
+    out = args.output or ROOT / "renders" / "demo.gif"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    ns = argparse.Namespace(
+        keyframes=keyframes, output=out, times=None, method="optimal", closed=True,
+        pose="interpolate", weights="area", fps=20.0, duration=None, frames=args.frames,
+        size=(960, 480), compare="linear", background="white", color="#d8a47f", flat=False,
+        edges=False, azimuth=30.0, elevation=35.0, zoom=1.1, up="y", camera_position=None,
+        quiet=args.quiet)
+    return _animate(ns, keyframes)
+
+
+def cmd_figures(args) -> int:
+    from .figures import write_figures
+
+    for path in write_figures(args.output):
+        print(f"wrote {path}")
+    return 0
+
+
+EXAMPLES = {
+    "animate": """examples:
+  morph animate meshes/tube/tube-*.ply -o tube.gif
+  morph animate a.obj b.obj c.obj -o morph.mp4 --frames 120 --size 1280x720
+  morph animate meshes/starfish/*.ply -o cmp.gif --compare linear --closed --size 960x480
+  morph animate a.obj b.obj -o frames/ --times 0,2 --method alpha --pose fixed""",
+    "export": """examples:
+  morph export meshes/tube/tube-*.ply -o tube-frames --frames 30
+  morph export a.obj b.obj -o out --format obj --method geodesic""",
+    "info": """examples:
+  morph info meshes/tube/tube-*.ply""",
+    "demo": """examples:
+  morph demo                      # writes renders/demo.gif
+  morph demo -o starfish.gif --frames 60""",
+    "figures": """examples:
+  morph figures                   # the paper's examples into renders/figures/""",
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="morph", formatter_class=_Formatter,
+        description="Morph keyframe meshes along C1 curves in Kendall shape space and render "
+                    "the result as GIF/MP4.",
+        epilog="run 'morph COMMAND --help' for the options of a command")
+    parser.add_argument("--version", action="version", version=f"morph {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                                parser_class=_Parser)
+
+    def add(name, func, help_text):
+        p = sub.add_parser(name, help=help_text, description=help_text, epilog=EXAMPLES[name],
+                           formatter_class=_Formatter)
+        p.set_defaults(func=func)
+        return p
+
+    p = add("animate", cmd_animate, "render a morph between keyframe meshes to GIF/MP4/PNGs")
+    p.add_argument("keyframes", nargs="+", type=Path, metavar="KEYFRAME",
+                   help="keyframe meshes (OBJ/PLY/OFF) sharing connectivity, in order")
+    _add_morph_options(p)
+    _add_render_options(p)
+
+    p = add("export", cmd_export, "write the morph as a sequence of mesh files")
+    p.add_argument("keyframes", nargs="+", type=Path, metavar="KEYFRAME")
+    p.add_argument("-o", "--output", required=True, type=Path, metavar="DIR",
+                   help="output folder (replaced atomically)")
+    p.add_argument("--frames", type=_positive(int), default=60, metavar="N",
+                   help="number of frames")
+    p.add_argument("--format", default="ply", choices=["ply", "obj"], help="mesh file format")
+    _add_morph_options(p)
+
+    p = add("info", cmd_info, "vertex/face counts, connectivity check, pairwise shape distances")
+    p.add_argument("keyframes", nargs="+", type=Path, metavar="KEYFRAME")
+    p.add_argument("--weights", default="area", choices=["area", "uniform"],
+                   help="vertex weights of the shape metric")
+
+    p = add("demo", cmd_demo, "morph the bundled starfish keyframes next to a linear blend")
+    p.add_argument("-o", "--output", type=Path, metavar="OUT",
+                   help="output .gif/.mp4/folder (default: renders/demo.gif)")
+    p.add_argument("--frames", type=_positive(int), default=100, metavar="N",
+                   help="number of frames")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
+    p = add("figures", cmd_figures, "reproduce the 2014 paper's examples as pictures")
+    p.add_argument("-o", "--output", type=Path, default=ROOT / "renders" / "figures",
+                   metavar="DIR", help="output folder")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except MorphError as exc:
+        print(f"morph {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except OSError as exc:
+        print(f"morph {args.command}: error: {exc.filename or ''}: {exc.strerror or exc}",
+              file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"morph {args.command}: interrupted, no output written", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

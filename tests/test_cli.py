@@ -1,0 +1,222 @@
+"""The command line and the renderer: outputs, camera, errors, no partial files."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tracemalloc
+from pathlib import Path
+
+import imageio
+import imageio.v3 as iio
+import numpy as np
+import pytest
+from conftest import bundled_paths
+
+from morph.cli import main
+
+TUBE = [str(p) for p in bundled_paths("tube")]
+STAR = [str(p) for p in bundled_paths("starfish")]
+SMALL = ["--size", "96x64", "--quiet"]
+
+
+def run(args: list[str]) -> int:
+    try:
+        return main([str(a) for a in args])
+    except SystemExit as exc:  # argparse
+        return exc.code
+
+
+def leftovers(folder: Path) -> list[Path]:
+    return [p for p in folder.iterdir() if ".part" in p.name]
+
+
+def test_animate_gif_has_requested_frames_and_size(tmp_path):
+    out = tmp_path / "a.gif"
+    assert run(["animate", *TUBE, "-o", out, "--frames", 7, *SMALL]) == 0
+    frames = iio.imread(out)
+    assert frames.shape == (7, 64, 96, 3)
+    assert iio.immeta(out)["loop"] == 0
+    assert not leftovers(tmp_path)
+
+
+def test_animate_mp4_reads_back(tmp_path):
+    out = tmp_path / "a.mp4"
+    assert run(["animate", *TUBE, "-o", out, "--frames", 9, "--fps", 12, *SMALL]) == 0
+    reader = imageio.get_reader(out)
+    assert reader.count_frames() == 9
+    assert tuple(reader.get_meta_data()["size"]) == (96, 64)
+    reader.close()
+
+
+def test_duration_sets_frame_count(tmp_path):
+    out = tmp_path / "frames"
+    assert run(["animate", *TUBE[:2], "-o", out, "--duration", 0.5, "--fps", 10, *SMALL]) == 0
+    assert len(list(out.glob("frame-*.png"))) == 5
+
+
+def test_first_frame_is_the_first_keyframe_and_camera_is_steady(tmp_path):
+    from morph import MeshMorph
+    from morph.render import Camera, RenderStyle, frame_bounds, render_morph, render_still
+
+    morph = MeshMorph.from_files(STAR)
+    camera, style = Camera(azimuth=50, elevation=30), RenderStyle(size=(120, 90))
+    info = render_morph(morph, tmp_path / "png", n_frames=6, camera=camera, style=style,
+                        quiet=True)
+    assert info.n_frames == 6
+    assert all(c == info.cameras[0] for c in info.cameras)
+    bounds = frame_bounds(morph.iter_frames(morph.sample_times(6)))
+    still = render_still(morph.keyframes[0], morph.faces, bounds=bounds, camera=camera,
+                         style=style)
+    first = iio.imread(tmp_path / "png" / "frame-0000.png")
+    assert np.abs(first.astype(int) - still.astype(int)).max() <= 1
+    # and a GIF's first frame is the same picture up to its 255-colour palette
+    render_morph(morph, tmp_path / "a.gif", n_frames=3, camera=camera, style=style, quiet=True)
+    gif0 = iio.imread(tmp_path / "a.gif")[0]
+    assert np.abs(gif0.astype(int) - still.astype(int)).mean() < 2.0
+    # the picture is not empty: the mesh is in it
+    assert (still.astype(int).sum(axis=2) < 600).mean() > 0.005
+
+
+def test_compare_renders_side_by_side(tmp_path):
+    out = tmp_path / "c.gif"
+    assert run(["animate", *STAR, "-o", out, "--frames", 3, "--compare", "linear",
+                "--size", "160x64", "--quiet"]) == 0
+    frames = iio.imread(out)
+    assert frames.shape == (3, 64, 160, 3)
+    left, right = frames[0][20:, :80], frames[0][20:, 80:]
+    # below the labels, the first frame is the same keyframe in both panels
+    assert np.abs(left.astype(int) - right.astype(int)).mean() < 3.0
+
+
+ERRORS = [
+    (["animate", *TUBE, "-o", "{tmp}/x.txt"], "unsupported output type"),
+    (["animate", TUBE[0], STAR[0], "-o", "{tmp}/x.gif"], "vertices, expected"),
+    (["animate", TUBE[0], "{tmp}/missing.ply", "-o", "{tmp}/x.gif"], "missing.ply: no such file"),
+    (["animate", TUBE[0], "-o", "{tmp}/x.gif"], "at least two keyframes"),
+    (["animate", *TUBE, "-o", "{tmp}/x.gif", "--size", "12"], "--size"),
+    (["animate", *TUBE, "-o", "{tmp}/x.gif", "--times", "0,1"], "times"),
+    (["animate", *TUBE, "-o", "{tmp}/x.gif", "--times", "0,2,1,3"], "strictly increasing"),
+    (["animate", *TUBE, "-o", "{tmp}/nope/x.gif"], "does not exist"),
+    (["animate", *TUBE, "-o", "{tmp}/x.mp4", "--size", "95x64"], "even width"),
+    (["animate", *TUBE, "-o", "{tmp}/x.gif", "--method", "cubic"], "--method"),
+    (["animate", *TUBE, "-o", "{tmp}/x.gif", "--fps", "-3"], "--fps"),
+    (["animate", *TUBE, "-o", "{tmp}/x.gif", "--frames", "0"], "--frames"),
+    (["animate", *TUBE, "-o", "{tmp}/x.gif", "--frames", "3", "--duration", "2"], "not allowed"),
+    (["animate", TUBE[0], "{tmp}/junk.ply", "-o", "{tmp}/x.gif"], "junk.ply"),
+    (["export", *TUBE, "-o", "{tmp}/file.gif"], "not a folder"),
+    (["info", TUBE[0], "{tmp}/missing.obj"], "missing.obj"),
+    (["animate", *TUBE], "-o/--output"),
+    (["frobnicate"], "invalid choice"),
+]
+
+
+@pytest.mark.parametrize(("args", "expected"), ERRORS, ids=[e[1] for e in ERRORS])
+def test_error_paths_exit_2_with_one_line(tmp_path, capsys, args, expected):
+    (tmp_path / "junk.ply").write_bytes(b"ply\nformat nonsense\n")
+    (tmp_path / "file.gif").write_bytes(b"GIF89a")
+    before = set(tmp_path.iterdir())
+    code = run([a.format(tmp=tmp_path) for a in args])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1, err
+    assert expected in err
+    assert "Traceback" not in err
+    assert set(tmp_path.iterdir()) == before  # no output, no partial file
+
+
+def test_errors_print_no_traceback_from_the_console_script(tmp_path):
+    exe = Path(sys.executable).with_name("morph")
+    result = subprocess.run([str(exe), "animate", TUBE[0], STAR[0], "-o", str(tmp_path / "x.gif")],
+                            capture_output=True, text=True)
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0 and "Traceback" not in result.stderr
+    assert not list(tmp_path.iterdir())
+
+
+def test_interrupt_leaves_no_partial_output(tmp_path, monkeypatch, capsys):
+    from morph import render
+
+    calls = {"n": 0}
+    original = render._Scene.render
+
+    def interrupted(self, points):
+        calls["n"] += 1
+        if calls["n"] == 3:
+            raise KeyboardInterrupt
+        return original(self, points)
+
+    monkeypatch.setattr(render._Scene, "render", interrupted)
+    for name in ("a.gif", "a.mp4", "frames"):
+        calls["n"] = 0
+        assert run(["animate", *TUBE, "-o", tmp_path / name, "--frames", 6, *SMALL]) == 130
+        assert "interrupted" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_existing_output_is_only_replaced_on_success(tmp_path):
+    out = tmp_path / "a.gif"
+    out.write_bytes(b"old")
+    assert run(["animate", TUBE[0], STAR[0], "-o", out, *SMALL]) == 2
+    assert out.read_bytes() == b"old"
+
+
+def test_export_and_info(tmp_path, capsys):
+    assert run(["export", *TUBE, "-o", tmp_path / "seq", "--frames", 4, "--format", "obj"]) == 0
+    assert len(list((tmp_path / "seq").glob("frame-*.obj"))) == 4
+    assert run(["info", *TUBE]) == 0
+    out = capsys.readouterr().out
+    assert "4 keyframes, 3074 vertices, 6144 faces" in out
+    assert "tube-1.ply  0.0000" in out
+
+
+def test_help_and_version(capsys):
+    for cmd in ("animate", "export", "info", "demo", "figures"):
+        assert run([cmd, "--help"]) == 0
+        assert "examples:" in capsys.readouterr().out
+    assert run(["--version"]) == 0
+    assert capsys.readouterr().out.startswith("morph ")
+
+
+def test_progress_bar_only_on_a_terminal(tmp_path, capsys):
+    assert run(["animate", *TUBE[:2], "-o", tmp_path / "a.gif", "--frames", 3,
+                "--size", "64x64"]) == 0
+    captured = capsys.readouterr()
+    assert "rendering [" not in captured.err  # stderr is not a terminal here
+    assert "wrote" in captured.out
+
+
+def test_demo_from_the_installed_command(tmp_path):
+    exe = Path(sys.executable).with_name("morph")
+    out = tmp_path / "demo.gif"
+    result = subprocess.run([str(exe), "demo", "-o", str(out), "--frames", "4", "--quiet"],
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert iio.imread(out).shape[0] == 4
+
+
+def test_figures_command(tmp_path):
+    assert run(["figures", "-o", tmp_path]) == 0
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["r2.png", "shapes.png", "so3.gif", "sphere.png"]
+
+
+def test_gif_writer_memory_does_not_grow_with_frames(tmp_path):
+    from morph.render import _GifWriter
+
+    rng = np.random.default_rng(0)
+    img = rng.integers(0, 255, size=(64, 64, 3), dtype=np.uint8)
+    warm = _GifWriter(tmp_path / "warm.gif", fps=10)  # imports and caches outside the trace
+    warm.append(img)
+    warm.close()
+    peaks = []
+    for n in (5, 100):
+        tracemalloc.start()
+        w = _GifWriter(tmp_path / f"{n}.gif", fps=10)
+        for i in range(n):
+            w.append(np.roll(img, i, axis=0))
+        w.close()
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+        assert iio.imread(tmp_path / f"{n}.gif").shape[0] == n
+    assert peaks[1] < 2 * peaks[0]
