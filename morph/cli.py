@@ -220,7 +220,7 @@ def cmd_demo(args) -> int:
     ns = argparse.Namespace(
         keyframes=keyframes, output=out, times=None, method="optimal", closed=True,
         pose="interpolate", weights="area", fps=20.0, duration=None, frames=args.frames,
-        size=(960, 480), compare="linear", background="white", color="#d8a47f", flat=False,
+        size=args.size, compare="linear", background="white", color="#d8a47f", flat=False,
         edges=False, azimuth=30.0, elevation=35.0, zoom=1.1, up="y", camera_position=None,
         quiet=args.quiet)
     return _animate(ns, keyframes)
@@ -294,6 +294,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="output .gif/.mp4/folder (default: renders/demo.gif)")
     p.add_argument("--frames", type=_positive(int), default=100, metavar="N",
                    help="number of frames")
+    p.add_argument("--size", type=_size, default=(960, 480), metavar="WxH", help="frame size")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
     p = add("figures", cmd_figures, "reproduce the 2014 paper's examples as pictures")

@@ -89,7 +89,7 @@ def figure_sphere(path: Path) -> Path:
     return path
 
 
-def figure_so3(path: Path, n_frames: int = 60) -> Path:
+def figure_so3(path: Path, n_frames: int = 40) -> Path:
     import pyvista as pv
 
     from .render import _GifWriter
@@ -99,7 +99,7 @@ def figure_so3(path: Path, n_frames: int = 60) -> Path:
     body = pv.Box(bounds=(-1, 1, -0.5, 0.5, -0.15, 0.15)).triangulate()
     nose = pv.Cone(center=(1.25, 0, 0), direction=(1, 0, 0), height=0.5, radius=0.25).triangulate()
     base_body, base_nose = np.array(body.points), np.array(nose.points)
-    pl = _plotter((480, 480))
+    pl = _plotter((320, 320))
     for r in rots:  # the data attitudes, as ghosts
         ghost = body.copy()
         ghost.points = base_body @ r.T
