@@ -93,16 +93,24 @@ def _add_morph_options(p: argparse.ArgumentParser) -> None:
 
 def _add_render_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("animation")
-    g.add_argument("-o", "--output", required=True, type=Path, metavar="OUT",
-                   help="output: .gif (looping), .mp4 (H.264) or a folder of PNGs")
-    g.add_argument("--fps", type=_positive(float), default=24.0, help="frames per second")
+    _add_output_options(g)
     length = g.add_mutually_exclusive_group()
     length.add_argument("--duration", type=_positive(float), metavar="S",
                         help="length in seconds (default: 1 s per keyframe interval)")
     length.add_argument("--frames", type=_positive(int), metavar="N", help="number of frames")
-    g.add_argument("--size", type=_size, default=(640, 480), metavar="WxH", help="frame size")
     g.add_argument("--compare", choices=["linear", "vertex-spline"],
                    help="render this vertex baseline side by side with the morph")
+    _add_look_options(p)
+
+
+def _add_output_options(g) -> None:
+    g.add_argument("-o", "--output", required=True, type=Path, metavar="OUT",
+                   help="output: .gif (looping), .mp4 (H.264) or a folder of PNGs")
+    g.add_argument("--fps", type=_positive(float), default=24.0, help="frames per second")
+    g.add_argument("--size", type=_size, default=(640, 480), metavar="WxH", help="frame size")
+
+
+def _add_look_options(p: argparse.ArgumentParser) -> None:
     v = p.add_argument_group("look")
     v.add_argument("--background", default="white", help="background colour")
     v.add_argument("--color", default="#d8a47f", help="mesh colour")
@@ -144,8 +152,19 @@ def _check_output(path: Path) -> None:
         raise MorphError(f"{path}: the folder {parent} does not exist")
 
 
+def _camera_and_style(args, labels: tuple[str, ...] = ()):
+    """The render camera and style from the "look" options."""
+    from .render import Camera, RenderStyle
+
+    camera = Camera(azimuth=args.azimuth, elevation=args.elevation, zoom=args.zoom, up=args.up,
+                    position=args.camera_position)
+    style = RenderStyle(size=args.size, background=args.background, color=args.color,
+                        smooth=not args.flat, edges=args.edges, labels=labels)
+    return camera, style
+
+
 def _animate(args, keyframes=None) -> int:
-    from .render import Camera, RenderStyle, render_morph
+    from .render import render_morph
 
     _check_output(args.output)
     morph = _build_morph(args, keyframes)
@@ -155,10 +174,7 @@ def _animate(args, keyframes=None) -> int:
 
         compare = MeshMorph(list(morph.keyframes), morph.faces, times=morph.times,
                             method=args.compare, closed=morph.closed)
-    camera = Camera(azimuth=args.azimuth, elevation=args.elevation, zoom=args.zoom, up=args.up,
-                    position=args.camera_position)
-    style = RenderStyle(size=args.size, background=args.background, color=args.color,
-                        smooth=not args.flat, edges=args.edges)
+    camera, style = _camera_and_style(args)
     info = render_morph(morph, args.output, n_frames=_n_frames(args, morph), fps=args.fps,
                         compare=compare, camera=camera, style=style, quiet=args.quiet)
     if not args.quiet:
@@ -191,22 +207,55 @@ def cmd_export(args) -> int:
 
 
 def cmd_info(args) -> int:
-    from .manifolds import KendallShapes
-    from .shapes import load_keyframes, vertex_weights
+    from .shapes import distance_matrix, frechet_mean, load_keyframes, vertex_weights
 
     vertices, faces = load_keyframes(args.keyframes)
     names = [Path(p).name for p in args.keyframes]
     print(f"{len(vertices)} keyframes, {len(vertices[0])} vertices, {len(faces)} faces each; "
           "connectivity shared (same vertex count, identical faces)")
     w = vertex_weights(vertices, faces, args.weights)
+    d = distance_matrix(vertices, weights=w)
+    mean = frechet_mean(vertices, weights=w)
+    from .manifolds import KendallShapes
+
     space = KendallShapes(len(vertices[0]), weights=w)
-    z = space.project(np.stack(vertices))
-    d = np.array([[space.dist(a, b) for b in z] for a in z])
+    to_mean = space.dist(mean.mean, space.project(np.stack(vertices)))
     width = max(len(n) for n in names)
     print(f"\nRiemannian shape distances (radians, {args.weights} weights):")
-    print(" " * (width + 1) + " ".join(f"{i:>7d}" for i in range(len(names))))
+    print(" " * (width + 1) + " ".join(f"{i:>7d}" for i in range(len(names))) + "    to mean")
     for i, (name, row) in enumerate(zip(names, d, strict=True)):
-        print(f"{name:>{width}s} " + " ".join(f"{v:7.4f}" for v in row) + f"   ({i})")
+        print(f"{name:>{width}s} " + " ".join(f"{v:7.4f}" for v in row)
+              + f"    {to_mean[i]:7.4f}   ({i})")
+    state = "converged" if mean.converged else "NOT converged"
+    print(f"\nFrechet mean: {state} in {mean.n_iter} iterations, "
+          f"variance {mean.variance:.4g} rad^2")
+    return 0
+
+
+def cmd_modes(args) -> int:
+    from .render import frame_bounds, render_frames
+    from .shapes import load_keyframes, tangent_pca, vertex_weights
+
+    _check_output(args.output)
+    vertices, faces = load_keyframes(args.keyframes)
+    if len(vertices) < 3:
+        raise MorphError(f"modes of variation need at least 3 shapes, got {len(vertices)}")
+    w = vertex_weights(vertices, faces, args.weights)
+    pca = tangent_pca(vertices, weights=w)
+    n_modes = min(args.modes, len(pca.components))
+    phase = np.sin(2 * np.pi * np.arange(args.frames) / args.frames)
+    amplitude = args.sigma * phase
+    shapes = [pca.mode_shape(i, amplitude) for i in range(n_modes)]  # each (F, N, 3)
+    bounds = frame_bounds(x for s in shapes for x in s)
+    labels = tuple(f"mode {i + 1} ({100 * pca.explained_variance_ratio[i]:.1f}%)"
+                   for i in range(n_modes))
+    camera, style = _camera_and_style(args, labels)
+    frames = (tuple(s[f] for s in shapes) for f in range(args.frames))
+    info = render_frames(frames, faces, args.output, n_frames=args.frames, bounds=bounds,
+                         fps=args.fps, camera=camera, style=style, quiet=args.quiet)
+    if not args.quiet:
+        print(f"wrote {info.path} ({n_modes} modes, {info.n_frames} frames, +-{args.sigma:g} "
+              f"standard deviations)")
     return 0
 
 
@@ -245,6 +294,9 @@ EXAMPLES = {
   morph export a.obj b.obj -o out --format obj --method geodesic""",
     "info": """examples:
   morph info meshes/tube/tube-*.ply""",
+    "modes": """examples:
+  morph modes ../shared/data/poses/cheburashka/*.obj -o modes.gif --modes 3 --size 960x320
+  morph modes shapes/*.ply -o modes.mp4 --sigma 3 --frames 96""",
     "demo": """examples:
   morph demo                      # writes renders/demo.gif
   morph demo -o starfish.gif --frames 60""",
@@ -288,6 +340,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("keyframes", nargs="+", type=Path, metavar="KEYFRAME")
     p.add_argument("--weights", default="area", choices=["area", "uniform"],
                    help="vertex weights of the shape metric")
+
+    p = add("modes", cmd_modes, "animate the first modes of variation of a shape set (tangent PCA)")
+    p.add_argument("keyframes", nargs="+", type=Path, metavar="SHAPE",
+                   help="meshes sharing connectivity (at least 3)")
+    g = p.add_argument_group("modes")
+    _add_output_options(g)
+    g.add_argument("--modes", type=_positive(int), default=2, help="number of modes, side by side")
+    g.add_argument("--sigma", type=_positive(float), default=2.0,
+                   help="amplitude, in standard deviations along each mode")
+    g.add_argument("--frames", type=_positive(int), default=48, metavar="N",
+                   help="frames of one oscillation")
+    g.add_argument("--weights", default="area", choices=["area", "uniform"],
+                   help="vertex weights of the shape metric")
+    _add_look_options(p)
 
     p = add("demo", cmd_demo, "morph the bundled starfish keyframes next to a linear blend")
     p.add_argument("-o", "--output", type=Path, metavar="OUT",

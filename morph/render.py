@@ -271,6 +271,13 @@ class _Scene:
                 self.plotter.add_text(style.labels[i], position="upper_edge", font_size=font,
                                       color="black" if style.background == "white" else "white")
             self.plotter.camera_position = position
+            # Near/far planes from the union bounds, once: VTK would otherwise keep the range it
+            # computed for the empty mesh and clip the frames.
+            eye, focus = np.array(position[0]), np.array(position[1])
+            dist = float(np.linalg.norm(eye - focus))
+            radius = float(np.linalg.norm(bounds[1] - bounds[0])) / 2 + 1e-12
+            self.plotter.camera.clipping_range = (max(dist - 1.5 * radius, 1e-3 * dist),
+                                                  dist + 1.5 * radius)
             self.meshes.append(mesh)
         self.camera_position = position
 

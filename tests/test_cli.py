@@ -220,3 +220,32 @@ def test_gif_writer_memory_does_not_grow_with_frames(tmp_path):
         tracemalloc.stop()
         assert iio.imread(tmp_path / f"{n}.gif").shape[0] == n
     assert peaks[1] < 2 * peaks[0]
+
+
+@pytest.mark.parametrize(("scale", "shift"), [(1.0, 0.0), (0.01, 0.0), (0.05, 100.0), (50, -7)])
+def test_mesh_is_visible_at_any_scale_and_position(scale, shift):
+    """Regression: the clipping range must come from the frames' bounds, not the empty mesh."""
+    from morph import load_keyframes
+    from morph.render import RenderStyle, render_still
+
+    v, f = load_keyframes(bundled_paths("tube")[:2])
+    img = render_still(v[0] * scale + shift, f, style=RenderStyle(size=(80, 60)))
+    assert (img.astype(int).sum(axis=2) < 600).mean() > 0.02
+
+
+def test_modes_command(tmp_path, capsys):
+    out = tmp_path / "modes.gif"
+    assert run(["modes", *STAR, "-o", out, "--modes", 2, "--frames", 6, "--size", "128x64",
+                "--quiet"]) == 0
+    frames = iio.imread(out)
+    assert frames.shape == (6, 64, 128, 3)
+    assert (frames[1].astype(int).sum(axis=2) < 600).mean() > 0.01
+    assert run(["modes", *STAR[:2], "-o", tmp_path / "x.gif"]) == 2
+    assert "at least 3 shapes" in capsys.readouterr().err
+    assert not (tmp_path / "x.gif").exists()
+
+
+def test_info_reports_mean_distances(capsys):
+    assert run(["info", *STAR]) == 0
+    out = capsys.readouterr().out
+    assert "to mean" in out and "Frechet mean: converged" in out
