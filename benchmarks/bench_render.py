@@ -29,14 +29,20 @@ from morph.shapes import write_mesh  # noqa: E402
 N_FRAMES, SIZE = 120, (640, 480)
 
 
-def bare_loop(frames, faces, out: Path, camera) -> float:
+def _scene(frames, faces, camera):
     import pyvista as pv
 
-    start = time.perf_counter()
     pl = pv.Plotter(off_screen=True, window_size=SIZE)
     mesh = pv.PolyData(frames[0].copy(), np.c_[np.full(len(faces), 3), faces].ravel())
     pl.add_mesh(mesh, color="#d8a47f", reset_camera=False)
     pl.camera_position = camera
+    return pl, mesh
+
+
+def bare_loop(frames, faces, out: Path, camera) -> float:
+    """pyvista's own loop: open_movie / open_gif, then write_frame per frame."""
+    start = time.perf_counter()
+    pl, mesh = _scene(frames, faces, camera)
     if out.suffix == ".mp4":
         pl.open_movie(str(out), framerate=24, quality=7)
     else:
@@ -51,15 +57,10 @@ def bare_loop(frames, faces, out: Path, camera) -> float:
 
 def minimal_loop(frames, faces, out: Path, camera) -> float:
     """The strictest baseline: set points, render once, screenshot, same encoder as morph's."""
-    import pyvista as pv
-
     from morph.render import _GifWriter, _Mp4Writer
 
     start = time.perf_counter()
-    pl = pv.Plotter(off_screen=True, window_size=SIZE)
-    mesh = pv.PolyData(frames[0].copy(), np.c_[np.full(len(faces), 3), faces].ravel())
-    pl.add_mesh(mesh, color="#d8a47f", reset_camera=False)
-    pl.camera_position = camera
+    pl, mesh = _scene(frames, faces, camera)
     writer = (_Mp4Writer if out.suffix == ".mp4" else _GifWriter)(out, 24)
     for x in frames:
         mesh.points = x

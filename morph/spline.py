@@ -245,7 +245,13 @@ class PiecewiseBezier:
     closed : bool
         Whether the curve returns to its first point; then ``c(t)`` is periodic.
     method : str
+    alpha, directions : ndarray or None
+        ``method="alpha"`` only: the optimal alpha_i and the directions v_i (knot velocity
+        alpha_i v_i).
     """
+
+    alpha: np.ndarray | None = None
+    directions: np.ndarray | None = None
 
     def __init__(self, manifold: Manifold, times, segments, closed: bool = False, method: str = ""):
         self.manifold = manifold
@@ -406,7 +412,7 @@ def interpolate(
         if directions is None:
             v = _default_directions(manifold, p, t, closed)
         else:
-            v = manifold._check_shape(directions, manifold.tangent_shape, "directions")
+            v = manifold.check_tangent_shape(directions, "directions")
             if v.shape[0] != npts or v.ndim != len(manifold.tangent_shape) + 1:
                 raise InvalidInputError(
                     f"`directions` must have shape ({npts}, {manifold.tangent_shape}), "
@@ -428,8 +434,7 @@ def interpolate(
         segments.append(np.stack([p[i], *inner, p[j]]))
     curve = PiecewiseBezier(manifold, t, segments, closed, method)
     if method == "alpha":
-        curve.alpha = alpha
-        curve.directions = v
+        curve.alpha, curve.directions = alpha, v
     return curve
 
 

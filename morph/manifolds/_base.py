@@ -65,6 +65,10 @@ class Manifold:
         """Return x as a float array if it is a (batch of) point(s); raise otherwise."""
         return self._check_shape(x, self.point_shape, name)
 
+    def check_tangent_shape(self, v: np.ndarray, name: str = "v") -> np.ndarray:
+        """Return v as a float array if it has the shape of (a batch of) tangent vectors."""
+        return self._check_shape(v, self.tangent_shape, name)
+
     # -- derived -----------------------------------------------------------------------------
     def norm(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Norm ||v||_x = sqrt(<v, v>_x)."""
@@ -130,12 +134,3 @@ class Manifold:
         if not np.all(np.isfinite(x)):
             raise InvalidInputError(f"`{name}` contains NaN or Inf")
         return x
-
-    def __eq__(self, other: object) -> bool:
-        return type(self) is type(other) and self.__dict__.keys() == other.__dict__.keys() and all(
-            np.array_equal(a, b) for a, b in zip(self.__dict__.values(), other.__dict__.values(),
-                                                 strict=True)
-        )
-
-    def __hash__(self) -> int:
-        return hash((type(self).__name__, self.point_shape))
