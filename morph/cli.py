@@ -128,7 +128,13 @@ def _add_look_options(p: argparse.ArgumentParser) -> None:
 def _build_morph(args, keyframes=None):
     from .shapes import MeshMorph
 
-    return MeshMorph.from_files(keyframes or args.keyframes, times=args.times,
+    keyframes = keyframes or args.keyframes
+    expected = len(keyframes) + (1 if args.closed else 0)
+    if args.times is not None and len(args.times) != expected:
+        raise MorphError(
+            f"--times: {len(args.times)} values for {len(keyframes)} keyframes, expected "
+            f"{expected}{' (with --closed, one more: the time of return)' if args.closed else ''}")
+    return MeshMorph.from_files(keyframes, times=args.times,
                                 method=args.method, closed=args.closed, weights=args.weights,
                                 pose=args.pose)
 

@@ -249,3 +249,14 @@ def test_info_reports_mean_distances(capsys):
     assert run(["info", *STAR]) == 0
     out = capsys.readouterr().out
     assert "to mean" in out and "Frechet mean: converged" in out
+
+
+def test_progress_bar_on_a_terminal(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    assert run(["animate", *TUBE[:2], "-o", tmp_path / "a.gif", "--frames", 3,
+                "--size", "64x64"]) == 0
+    err = capsys.readouterr().err
+    assert "rendering [" in err and "3/3" in err
+    assert run(["animate", *TUBE[:2], "-o", tmp_path / "b.gif", "--frames", 3,
+                "--size", "64x64", "--quiet"]) == 0
+    assert "rendering [" not in capsys.readouterr().err

@@ -259,3 +259,14 @@ def test_shapes_are_preshapes(generated):
 def test_small_generated_mesh_helper_is_valid():
     v, f = small_tube()
     assert f.max() == len(v) - 1
+
+
+def test_attributes_decompose_each_keyframe(generated):
+    keys, faces = generated
+    m = MeshMorph(keys, faces)
+    for j, k in enumerate(keys):
+        rebuilt = m.centroids[j] + m.sizes[j] * m.aligned_preshapes[j] @ m.orientations[j]
+        np.testing.assert_allclose(rebuilt, k, atol=1e-12)
+    z = m.span.vertices(m.shape_curve(np.array([1.0])))[0]
+    space = KendallShapes(len(keys[0]), weights=m.weights)
+    assert space.dist(z, space.project(keys[1])) < 1e-12

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InvalidInputError
 from ._base import Manifold
 
 __all__ = ["Euclidean"]
@@ -28,7 +29,7 @@ class Euclidean(Manifold):
 
     def __init__(self, *shape: int):
         if not shape or any(int(n) < 1 for n in shape):
-            raise ValueError(f"Euclidean needs positive sizes, got {shape}")
+            raise InvalidInputError(f"Euclidean needs positive sizes, got {shape}")
         self.point_shape = tuple(int(n) for n in shape)
         self.tangent_shape = self.point_shape
         self.dim = int(np.prod(self.point_shape))
@@ -36,16 +37,16 @@ class Euclidean(Manifold):
     def __repr__(self) -> str:
         return f"Euclidean({', '.join(map(str, self.point_shape))})"
 
-    def exp(self, x, v):
+    def exp(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
         return np.asarray(x, dtype=float) + np.asarray(v, dtype=float)
 
-    def log(self, x, y):
+    def log(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         return np.asarray(y, dtype=float) - np.asarray(x, dtype=float)
 
-    def geodesic(self, x, y, t):
+    def geodesic(self, x: np.ndarray, y: np.ndarray, t: float | np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         return x + self._times_to_point(t) * (np.asarray(y, dtype=float) - x)
 
-    def transport(self, x, y, v):
+    def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray) -> np.ndarray:
         x, y, v = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (x, y, v)))
         return v.copy()

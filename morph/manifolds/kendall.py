@@ -107,14 +107,14 @@ class KendallShapes(Manifold):
         return f"KendallShapes({self.k}, dim={self.d}{extra})"
 
     # -- pre-shapes --------------------------------------------------------------------------
-    def centroid(self, x) -> np.ndarray:
+    def centroid(self, x: np.ndarray) -> np.ndarray:
         """Weighted centroid, shape (..., dim)."""
         return np.einsum("k,...kd->...d", self.weights, x) / self.weights.sum()
 
-    def inner(self, x, u, v):
+    def inner(self, x: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
         return np.einsum("k,...kd,...kd->...", self.weights, u, v)
 
-    def cross(self, a, b) -> np.ndarray:
+    def cross(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The dim×dim matrices :math:`A^\top M B`, shape (..., dim, dim).
 
         With ``inner`` and ``centroid``, the only place the weights enter: a subclass that
@@ -122,12 +122,12 @@ class KendallShapes(Manifold):
         """
         return np.einsum("...ki,k,...kj->...ij", a, self.weights, b)
 
-    def kabsch(self, x, y):
+    def kabsch(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Optimal proper rotation of y onto x and the signed singular values
         (see :func:`weighted_kabsch`)."""
         return _kabsch_from_cross(self.cross(y, x))
 
-    def project(self, x) -> np.ndarray:
+    def project(self, x: np.ndarray) -> np.ndarray:
         """Pre-shape of a configuration: centred by the weighted centroid, unit weighted norm.
 
         Raises :class:`~morph.errors.SingularShapeError` if the configuration is collinear or all
@@ -144,20 +144,20 @@ class KendallShapes(Manifold):
             raise SingularShapeError("the configuration is collinear (a singular shape)")
         return z
 
-    def align(self, x, y) -> np.ndarray:
+    def align(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """y turned by the proper rotation that brings it closest to x."""
         r, _ = self.kabsch(x, y)
         return np.asarray(y, dtype=float) @ r
 
     # -- Riemannian operations ---------------------------------------------------------------
-    def exp(self, x, v):
+    def exp(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         v = np.asarray(v, dtype=float)
         theta = self.norm(x, v)[..., None, None]
         y = np.cos(theta) * x + _sinc(theta) * v
         return y / self.norm(y, y)[..., None, None]
 
-    def log(self, x, y):
+    def log(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         r, s = self.kabsch(x, y)
         if np.any(s[..., -2] + s[..., -1] <= CUT_LOCUS_TOL * s[..., 0]):
@@ -171,12 +171,12 @@ class KendallShapes(Manifold):
         theta = np.arctan2(nw, c)
         return np.divide(theta, nw, out=np.ones_like(nw), where=nw > 0) * w
 
-    def dist(self, x, y):
+    def dist(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         ys = self.align(x, y)
         return 2.0 * np.arctan2(self.norm(x, x - ys), self.norm(x, x + ys))
 
-    def transport(self, x, y, v):
+    def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Vector transport x -> y: parallel transport on the pre-shape sphere from x to y
         aligned onto x, projected onto the horizontal space there, then turned with y.
 
@@ -190,7 +190,7 @@ class KendallShapes(Manifold):
         u = v - (self.inner(x, ys, v) / c)[..., None, None] * (x + ys)
         return self.to_tangent(ys, u) @ np.swapaxes(r, -1, -2)
 
-    def to_tangent(self, x, v) -> np.ndarray:
+    def to_tangent(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
         r"""Projection onto the horizontal space at x: centre v, remove its component along x,
         and remove the vertical part :math:`X\Omega` (Ω skew) by solving the Sylvester equation
         :math:`S\Omega + \Omega S = A - A^\top`, with :math:`S = X^\top M X`,
@@ -213,7 +213,7 @@ class KendallShapes(Manifold):
         omega = q @ ratio @ qt
         return v - x @ omega
 
-    def check_point(self, x, name="x"):
+    def check_point(self, x: np.ndarray, name: str = "x") -> np.ndarray:
         """x as float64 pre-shapes; raise :class:`NotOnManifoldError` if not centred and of unit
         norm (within 1e-8, ~1e-5 for float32 input, which is then re-projected)."""
         tol = self._point_tol(x, POINT_TOL)

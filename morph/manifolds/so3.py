@@ -97,29 +97,29 @@ class SO3(Manifold):
     def __repr__(self) -> str:
         return "SO3()"
 
-    def exp(self, x, v):
+    def exp(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
         return np.asarray(x, dtype=float) @ rotvec_to_matrix(v)
 
-    def log(self, x, y):
+    def log(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         w = matrix_to_rotvec(np.swapaxes(x, -1, -2) @ np.asarray(y, dtype=float))
         if np.any(np.pi - np.linalg.norm(w, axis=-1) < CUT_LOCUS_TOL):
             raise CutLocusError("SO3.log: the rotations differ by a half-turn, Log is not defined")
         return w
 
-    def dist(self, x, y):
+    def dist(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         rel = np.swapaxes(x, -1, -2) @ np.asarray(y, dtype=float)
         return np.linalg.norm(matrix_to_rotvec(rel), axis=-1)
 
-    def transport(self, x, y, v):
+    def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray) -> np.ndarray:
         r"""Parallel transport along the geodesic from R to S, in body coordinates:
         :math:`\omega \mapsto \exp(-[\eta]_\times/2)\,\omega`, with
         :math:`\eta = \operatorname{Log}_R S`."""
         eta = self.log(x, y)
         return (rotvec_to_matrix(-0.5 * eta) @ np.asarray(v, dtype=float)[..., None])[..., 0]
 
-    def check_point(self, x, name="x"):
+    def check_point(self, x: np.ndarray, name: str = "x") -> np.ndarray:
         """x as float64 rotation matrices; raise :class:`NotOnManifoldError` if not orthogonal
         (within 1e-8, ~1e-5 for float32 input, which is then re-orthonormalised) or a reflection."""
         tol = self._point_tol(x, POINT_TOL)

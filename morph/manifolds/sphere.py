@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import CutLocusError, NotOnManifoldError
+from ..errors import CutLocusError, InvalidInputError, NotOnManifoldError
 from ._base import Manifold, _sinc
 
 __all__ = ["Sphere"]
@@ -40,7 +40,7 @@ class Sphere(Manifold):
 
     def __init__(self, n: int):
         if int(n) < 1:
-            raise ValueError(f"Sphere needs n >= 1, got {n}")
+            raise InvalidInputError(f"Sphere needs n >= 1, got {n}")
         self.n = int(n)
         self.point_shape = (self.n + 1,)
         self.tangent_shape = (self.n + 1,)
@@ -49,7 +49,7 @@ class Sphere(Manifold):
     def __repr__(self) -> str:
         return f"Sphere({self.n})"
 
-    def exp(self, x, v):
+    def exp(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         v = np.asarray(v, dtype=float)
         theta = np.linalg.norm(v, axis=-1, keepdims=True)
@@ -57,7 +57,7 @@ class Sphere(Manifold):
         # Renormalise: keeps long chains of exp/log on the sphere to machine precision.
         return y / np.linalg.norm(y, axis=-1, keepdims=True)
 
-    def log(self, x, y):
+    def log(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         y = np.asarray(y, dtype=float)
         c = _dot(x, y)[..., None]
@@ -69,7 +69,7 @@ class Sphere(Manifold):
         factor = np.divide(theta, nw, out=np.ones_like(nw), where=nw > 0)
         return factor * w
 
-    def geodesic(self, x, y, t):
+    def geodesic(self, x: np.ndarray, y: np.ndarray, t: float | np.ndarray) -> np.ndarray:
         r"""Great-circle point, :math:`\frac{\sin((1-t)\theta)}{\sin\theta} x +
         \frac{\sin(t\theta)}{\sin\theta} y`, written with sinc so that it is exact as theta -> 0."""
         x = np.asarray(x, dtype=float)
@@ -82,12 +82,12 @@ class Sphere(Manifold):
         g = (1 - t) * _sinc((1 - t) * theta) / st * x + t * _sinc(t * theta) / st * y
         return g / np.linalg.norm(g, axis=-1, keepdims=True)
 
-    def dist(self, x, y):
+    def dist(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         y = np.asarray(y, dtype=float)
         return 2.0 * np.arctan2(np.linalg.norm(x - y, axis=-1), np.linalg.norm(x + y, axis=-1))
 
-    def transport(self, x, y, v):
+    def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray) -> np.ndarray:
         r"""Parallel transport along the great circle from x to y:
         :math:`v - \frac{\langle y, v\rangle}{1 + \langle x, y\rangle}(x + y)`."""
         x = np.asarray(x, dtype=float)
@@ -98,13 +98,13 @@ class Sphere(Manifold):
             raise CutLocusError("Sphere.transport: the points are antipodal")
         return v - (_dot(y, v) / c)[..., None] * (x + y)
 
-    def to_tangent(self, x, v):
+    def to_tangent(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Orthogonal projection of an ambient vector v onto the tangent space at x."""
         x = np.asarray(x, dtype=float)
         v = np.asarray(v, dtype=float)
         return v - _dot(x, v)[..., None] * x
 
-    def check_point(self, x, name="x"):
+    def check_point(self, x: np.ndarray, name: str = "x") -> np.ndarray:
         """x as float64 unit vectors; raise :class:`NotOnManifoldError` if ||x|| is not 1
         (within 1e-8, or ~1e-5 for float32 input, which is then renormalised)."""
         tol = self._point_tol(x, POINT_TOL)

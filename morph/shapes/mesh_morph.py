@@ -82,6 +82,26 @@ class MeshMorph:
         the keyframes' values, so every keyframe is reproduced in world coordinates. "fixed":
         every frame in the first keyframe's position and orientation; only shape and size change.
 
+    Attributes
+    ----------
+    keyframes : ndarray (K, N, 3)
+    faces : ndarray (M, 3)
+    times : ndarray (K,) or (K + 1,) when closed
+    weights : ndarray (N,)
+        The vertex weights of the shape metric (sum 1).
+    shape_curve : PiecewiseBezier
+        The C1 curve in shape space, on :class:`KeyframeSpan` coefficients:
+        ``span.vertices(shape_curve(t))`` are pre-shapes (before the gauge fix, see
+        :meth:`shapes` for the gauge-fixed ones). Not built for the baselines.
+    span : KeyframeSpan
+    reference_curve, log_size_curve, centroid_curve, orientation_curve : PiecewiseBezier
+        The gauge reference and the pose curves (the last two only with pose="interpolate").
+    centroids, sizes, orientations, aligned_preshapes : ndarray
+        The keyframes' weighted centroids (K, 3), sizes (K,), world rotations O_j (K, 3, 3) and
+        sequentially aligned pre-shapes (K, N, 3): keyframe j = c_j + s_j P_j O_j.
+    blend_curve : PiecewiseBezier
+        Baselines only: the blend weights of the keyframes as a curve in R^K.
+
     Examples
     --------
     >>> from morph import MeshMorph

@@ -64,21 +64,21 @@ class KeyframeSpan(KendallShapes):
         """The (..., N, dim) configurations of coefficient arrays (..., 3K, dim)."""
         return np.matmul(self.basis_flat, a)
 
-    def inner(self, x, u, v):
+    def inner(self, x: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
         return np.einsum("...ia,ij,...ja->...", u, self.gram, v)
 
-    def cross(self, a, b):
+    def cross(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.einsum("...ia,ij,...jb->...ab", a, self.gram, b)
 
-    def centroid(self, x):
+    def centroid(self, x: np.ndarray) -> np.ndarray:
         # Every combination of centred keyframes is centred.
         x = np.asarray(x)
         return np.zeros(x.shape[:-2] + (self.d,))
 
-    def project(self, x):
+    def project(self, x: np.ndarray) -> np.ndarray:
         raise InvalidInputError("KeyframeSpan points are built from its keyframes, not projected")
 
-    def check_point(self, x, name="x"):
+    def check_point(self, x: np.ndarray, name: str = "x") -> np.ndarray:
         x = self._check_shape(x, self.point_shape, name)
         n = np.sqrt(self.inner(x, x, x))
         if np.any(np.abs(n - 1.0) > 1e-8):
