@@ -16,7 +16,8 @@ POINT_TOL = 1e-8
 
 
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.sum(a * b, axis=-1)
+    # einsum: several times faster than sum(a * b, -1) or norm() over a short last axis
+    return np.einsum("...i,...i->...", a, b)
 
 
 class Sphere(Manifold):
@@ -79,13 +80,14 @@ class Sphere(Manifold):
             raise CutLocusError("Sphere.geodesic: the points are antipodal")
         t = self._times_to_point(t)
         st = _sinc(theta)
-        g = (1 - t) * _sinc((1 - t) * theta) / st * x + t * _sinc(t * theta) / st * y
-        return g / np.linalg.norm(g, axis=-1, keepdims=True)
+        g = (1 - t) * (_sinc((1 - t) * theta) / st) * x + t * (_sinc(t * theta) / st) * y
+        return g / np.sqrt(_dot(g, g))[..., None]
 
     def dist(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         y = np.asarray(y, dtype=float)
-        return 2.0 * np.arctan2(np.linalg.norm(x - y, axis=-1), np.linalg.norm(x + y, axis=-1))
+        d, s = x - y, x + y
+        return 2.0 * np.arctan2(np.sqrt(_dot(d, d)), np.sqrt(_dot(s, s)))
 
     def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray) -> np.ndarray:
         r"""Parallel transport along the great circle from x to y:
