@@ -32,7 +32,7 @@ def _sets(request_name):
     return pose_paths(request_name)
 
 
-SETS = ["generated", "tube", "starfish", "cylinder", "cheburashka", "wolf"]
+SETS = ["generated", "tube", "starfish", "cylinder", "cube", "cheburashka", "wolf", "cow"]
 
 
 @pytest.fixture(params=SETS)
@@ -67,6 +67,20 @@ def test_vertex_trajectories_are_c1(keyframe_set, method, closed, timing):
     knots = m.times if closed else m.times[1:-1]
     for t in knots:
         assert velocity_jump(m, t) <= 1e-5, t
+
+
+@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+def test_compact_frame_path_equals_expanded(generated, monkeypatch, closed):
+    """Many keyframes or vertices: frames from the compact basis, same result."""
+    m = MeshMorph(*generated, closed=closed)
+    ts = np.linspace(m.times[0], m.times[-1], 11)
+    expanded = m.frames(ts)
+    assert m._use_expanded_basis
+    monkeypatch.setattr(MeshMorph, "EXPANDED_BASIS_MAX_BYTES", 0)
+    assert not m._use_expanded_basis
+    np.testing.assert_allclose(m.frames(ts), expanded, atol=1e-12)
+    np.testing.assert_allclose(m.frames(ts, dtype=np.float32), expanded, atol=1e-5)
+    np.testing.assert_allclose(m.frames(ts), reference_frames(m, ts), atol=1e-12)
 
 
 def test_linear_baseline_is_not_c1(generated):

@@ -229,6 +229,22 @@ class MeshMorph:
         b = (z @ rot) * size[:, None, None]
         return np.concatenate([b.reshape(len(ts), -1), centre], axis=1)
 
+    #: Above this many bytes the Kronecker-expanded basis is not built (it is (9K + 3) x 3N):
+    #: frames then come from three GEMMs on the compact (3K x N) basis, a few times slower.
+    EXPANDED_BASIS_MAX_BYTES = 256 * 2**20
+
+    @property
+    def _use_expanded_basis(self) -> bool:
+        if self.method in BASELINES:
+            return True
+        rows = 9 * len(self.keyframes) + 3
+        return rows * 3 * self.n_vertices * 8 <= self.EXPANDED_BASIS_MAX_BYTES
+
+    @cached_property
+    def _compact_basis(self) -> np.ndarray:
+        """P^T, shape (3K, N): row 3j + a is coordinate a of keyframe j's aligned pre-shape."""
+        return np.ascontiguousarray(self.span.basis_flat.T)
+
     @cached_property
     def _basis(self) -> np.ndarray:
         """The matrix that turns coefficient rows into flattened frames (F, 3N).
@@ -263,7 +279,15 @@ class MeshMorph:
         """Vertices of the frames at times ts, shape (len(ts), N, 3), in one matrix product."""
         ts = self._check_ts(ts)
         rows = self._frame_coefficients(ts).astype(dtype, copy=False)
-        return (rows @ self._basis_as(dtype)).reshape(len(ts), self.n_vertices, 3)
+        if self._use_expanded_basis:
+            return (rows @ self._basis_as(dtype)).reshape(len(ts), self.n_vertices, 3)
+        n_coef = 9 * len(self.keyframes)
+        b = rows[:, :n_coef].reshape(len(ts), -1, 3)
+        basis = self._compact_basis.astype(dtype, copy=False)
+        out = np.empty((len(ts), self.n_vertices, 3), dtype=dtype)
+        for c in range(3):
+            out[:, :, c] = b[:, :, c] @ basis + rows[:, n_coef + c : n_coef + c + 1]
+        return out
 
     def frame(self, t: float) -> np.ndarray:
         """Vertices of the frame at time t, shape (N, 3)."""
