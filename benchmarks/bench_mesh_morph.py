@@ -32,6 +32,9 @@ def frames_vs_linear_and_reference() -> None:
     m.frames(ts[:2])  # build the cached basis outside the timing
     t_fast = best_time(lambda: m.frames(ts), repeat=5)
     t_blend = best_time(lambda: weights @ flat, repeat=5)
+    compact = MeshMorph(keys, faces)
+    compact.EXPANDED_BASIS_MAX_BYTES = 0  # force the path used for many keyframes / vertices
+    t_compact = best_time(lambda: compact.frames(ts), repeat=3)
     start = time.perf_counter()
     ref = reference_frames(m, ts)
     t_ref = time.perf_counter() - start
@@ -40,6 +43,8 @@ def frames_vs_linear_and_reference() -> None:
     print(f"  MeshMorph.frames            {t_fast:8.3f} s")
     print(f"  numpy linear blend (GEMM)   {t_blend:8.3f} s   ratio frames / blend = "
           f"{t_fast / t_blend:.2f}")
+    print(f"  frames, compact basis path  {t_compact:8.3f} s   ratio compact / blend = "
+          f"{t_compact / t_blend:.2f}")
     print(f"  reference (full arrays)     {t_ref:8.3f} s   ratio reference / frames = "
           f"{t_ref / t_fast:.1f}   (max relative difference {err:.1e})")
 
