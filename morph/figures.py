@@ -92,7 +92,7 @@ def figure_sphere(path: Path) -> Path:
 def figure_so3(path: Path, n_frames: int = 40) -> Path:
     import pyvista as pv
 
-    from .render import _GifWriter
+    from .render import _AtomicOutput, _GifWriter
 
     m, rots = paper_examples()["SO3"]
     curve = interpolate(rots, m)
@@ -108,8 +108,8 @@ def figure_so3(path: Path, n_frames: int = 40) -> Path:
     pl.add_mesh(b_actor, color="#d8a47f", smooth_shading=False)
     pl.add_mesh(n_actor, color="#d62728")
     pl.camera_position = [(4.5, -4.5, 3.5), (0, 0, 0), (0, 0, 1)]
-    tmp = path.with_name(f".{path.name}.part.gif")
-    writer = _GifWriter(tmp, fps=20)
+    target = _AtomicOutput(path, is_dir=False)
+    writer = _GifWriter(target.tmp, fps=20)
     try:
         for t in np.linspace(0, len(rots) - 1, n_frames):
             r = curve(t)
@@ -118,9 +118,12 @@ def figure_so3(path: Path, n_frames: int = 40) -> Path:
             pl.render()
             writer.append(pl.screenshot(return_img=True))
         writer.close()
-        tmp.replace(path)
+        target.commit()
+    except BaseException:
+        writer.close()
+        target.discard()
+        raise
     finally:
-        tmp.unlink(missing_ok=True)
         pl.close()
     return path
 
