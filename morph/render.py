@@ -151,6 +151,8 @@ class _GifWriter:
                 self.fp.write(chunk)
 
     def close(self) -> None:
+        if self.fp.closed:
+            return
         if self.started:
             self.fp.write(b";")
         self.fp.close()
