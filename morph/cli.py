@@ -87,8 +87,12 @@ def _add_morph_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--closed", action="store_true", help="loop back to the first keyframe")
     g.add_argument("--pose", default="interpolate", choices=["interpolate", "fixed"],
                    help="interpolate position/size/orientation, or keep the first keyframe's")
-    g.add_argument("--weights", default="area", choices=["area", "uniform"],
-                   help="vertex weights of the shape metric")
+    _add_weights_option(g)
+
+
+def _add_weights_option(group) -> None:
+    group.add_argument("--weights", default="area", choices=["area", "uniform"],
+                       help="vertex weights of the shape metric")
 
 
 def _add_render_options(p: argparse.ArgumentParser) -> None:
@@ -344,8 +348,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = add("info", cmd_info, "vertex/face counts, connectivity check, pairwise shape distances")
     p.add_argument("keyframes", nargs="+", type=Path, metavar="KEYFRAME")
-    p.add_argument("--weights", default="area", choices=["area", "uniform"],
-                   help="vertex weights of the shape metric")
+    _add_weights_option(p)
 
     p = add("modes", cmd_modes, "animate the first modes of variation of a shape set (tangent PCA)")
     p.add_argument("keyframes", nargs="+", type=Path, metavar="SHAPE",
@@ -357,8 +360,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="amplitude, in standard deviations along each mode")
     g.add_argument("--frames", type=_positive(int), default=48, metavar="N",
                    help="frames of one oscillation")
-    g.add_argument("--weights", default="area", choices=["area", "uniform"],
-                   help="vertex weights of the shape metric")
+    _add_weights_option(g)
     _add_look_options(p)
 
     p = add("demo", cmd_demo, "morph the bundled starfish keyframes next to a linear blend")

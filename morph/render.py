@@ -8,10 +8,11 @@ into place only when complete, so an error or Ctrl-C never leaves a partial file
 
 from __future__ import annotations
 
+import itertools
 import os
 import shutil
 import sys
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -345,7 +346,7 @@ def render_frames(
         scene = _Scene(faces, len(first[0]), len(first), bounds, camera, style)
         writer = _WRITERS[kind](target.tmp, fps)
         progress = _Progress(n_frames, quiet)
-        for pts in _chain_first(first, frames):
+        for pts in itertools.chain([first], frames):
             writer.append(scene.render(pts))
             info.cameras.append(scene.cameras())
             info.n_frames += 1
@@ -366,11 +367,6 @@ def render_frames(
         if scene is not None:
             scene.close()
     return info
-
-
-def _chain_first(first, rest: Iterator) -> Iterator:
-    yield first
-    yield from rest
 
 
 def render_morph(

@@ -128,7 +128,13 @@ class MeshMorph:
         self.keyframes = np.stack(vertices)
         self.method, self.closed, self.pose = method, bool(closed), pose
         self.times = check_times(times, len(vertices), self.closed)
-        self.weights = vertex_weights(vertices, self.faces, weights)
+        self._weights_option = weights
+        if isinstance(weights, str):
+            if weights not in ("area", "uniform"):
+                raise InvalidInputError(
+                    f"`weights` must be 'area', 'uniform' or an array, got {weights!r}")
+        else:  # arrays are cheap to check: do it now, for every method
+            self.weights = vertex_weights(vertices, self.faces, weights)
         if method in BASELINES:
             self._build_baseline()
         else:
@@ -179,6 +185,12 @@ class MeshMorph:
                     "two consecutive keyframes are turned by a half-turn relative to each other: "
                     "the direction of turning is ambiguous; add a keyframe in between or use "
                     "pose='fixed'") from None
+
+    @cached_property
+    def weights(self) -> np.ndarray:
+        """Vertex weights of the shape metric (sum 1), see :func:`vertex_weights`. Computed on
+        first use: the vertex baselines never need them."""
+        return vertex_weights(list(self.keyframes), self.faces, self._weights_option)
 
     # -- evaluation --------------------------------------------------------------------------
     @property
