@@ -6,16 +6,32 @@ Every error is one line on stderr and exit code 2, with no traceback and no part
 from __future__ import annotations
 
 import argparse
+import math
+import os
+import signal
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from . import __version__
-from .errors import MorphError
+from .errors import InvalidInputError, MorphError
+from .shapes.mesh_morph import MAX_FRAMES
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
+#: Rough cost of one 640x480 frame on software GL, to refuse renders that would take days.
+SECONDS_PER_VGA_FRAME = 0.06
+MAX_RENDER_SECONDS = 24 * 3600
+
+
+class Terminated(BaseException):
+    """Raised from the SIGTERM/SIGHUP handler so that cleanup runs as for Ctrl-C."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
 ROOT = Path(__file__).resolve().parents[1]
 DEMO_SET = "starfish"
 
@@ -51,18 +67,40 @@ def _times(text: str) -> list[float]:
             f"expected comma-separated numbers, got {text!r}") from None
 
 
-def _positive(kind):
+def _number(kind=float, lo: float = -math.inf, hi: float = math.inf, *,
+            open_lo: bool = False):
+    """An argument type: a finite number of ``kind`` in [lo, hi] (or (lo, hi] with open_lo)."""
+
     def parse(text: str):
         try:
             value = kind(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-        if not value > 0:
-            raise argparse.ArgumentTypeError(f"must be positive, got {text}")
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+        if (value <= lo if open_lo else value < lo) or value > hi:
+            left = "(" if open_lo else "["
+            raise argparse.ArgumentTypeError(f"must be in {left}{lo:g}, {hi:g}], got {text}")
         return value
 
     parse.__name__ = kind.__name__
     return parse
+
+
+def _positive(kind, hi: float = math.inf):
+    return _number(kind, 0, hi, open_lo=True)
+
+
+def _color(text: str) -> str:
+    from .render import check_color
+
+    try:
+        check_color(text)
+    except InvalidInputError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a colour (a name such as 'white' or a hex code such as "
+            "'#d8a47f')") from None
+    return text
 
 
 def _camera_position(text: str):
@@ -73,7 +111,14 @@ def _camera_position(text: str):
     if len(values) != 9:
         raise argparse.ArgumentTypeError(
             "expected 9 comma-separated numbers: eye x,y,z, focal point x,y,z, view-up x,y,z")
-    return tuple(tuple(values[i : i + 3]) for i in (0, 3, 6))
+    position = tuple(tuple(values[i : i + 3]) for i in (0, 3, 6))
+    from .render import Camera
+
+    try:
+        Camera(position=position)
+    except InvalidInputError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("Camera: ")) from None
+    return position
 
 
 # -- options shared by the commands -------------------------------------------------------------
@@ -99,9 +144,10 @@ def _add_render_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("animation")
     _add_output_options(g)
     length = g.add_mutually_exclusive_group()
-    length.add_argument("--duration", type=_positive(float), metavar="S",
+    length.add_argument("--duration", type=_positive(float, 86400.0), metavar="S",
                         help="length in seconds (default: 1 s per keyframe interval)")
-    length.add_argument("--frames", type=_positive(int), metavar="N", help="number of frames")
+    length.add_argument("--frames", type=_positive(int, MAX_FRAMES), metavar="N",
+                        help="number of frames")
     g.add_argument("--compare", choices=["linear", "vertex-spline"],
                    help="render this vertex baseline side by side with the morph")
     _add_look_options(p)
@@ -110,23 +156,34 @@ def _add_render_options(p: argparse.ArgumentParser) -> None:
 def _add_output_options(g) -> None:
     g.add_argument("-o", "--output", required=True, type=Path, metavar="OUT",
                    help="output: .gif (looping), .mp4 (H.264) or a folder of PNGs")
-    g.add_argument("--fps", type=_positive(float), default=24.0, help="frames per second")
+    _add_force_option(g)
+    g.add_argument("--fps", type=_number(float, 0.1, 240.0), default=24.0,
+                   help="frames per second")
     g.add_argument("--size", type=_size, default=(640, 480), metavar="WxH", help="frame size")
 
 
 def _add_look_options(p: argparse.ArgumentParser) -> None:
     v = p.add_argument_group("look")
-    v.add_argument("--background", default="white", help="background colour")
-    v.add_argument("--color", default="#d8a47f", help="mesh colour")
+    v.add_argument("--background", type=_color, default="white", help="background colour")
+    v.add_argument("--color", type=_color, default="#d8a47f", help="mesh colour")
     v.add_argument("--flat", action="store_true", help="flat shading (default: smooth)")
     v.add_argument("--edges", action="store_true", help="draw mesh edges")
-    v.add_argument("--azimuth", type=float, default=30.0, help="camera azimuth, degrees")
-    v.add_argument("--elevation", type=float, default=25.0, help="camera elevation, degrees")
-    v.add_argument("--zoom", type=_positive(float), default=1.0, help="camera zoom (>1: closer)")
+    v.add_argument("--azimuth", type=_number(float, -360, 360), default=30.0,
+                   help="camera azimuth, degrees")
+    v.add_argument("--elevation", type=_number(float, -90, 90), default=25.0,
+                   help="camera elevation, degrees")
+    v.add_argument("--zoom", type=_positive(float, 1000.0), default=1.0,
+                   help="camera zoom (>1: closer)")
     v.add_argument("--up", default="y", choices=["x", "y", "z"], help="world axis pointing up")
     v.add_argument("--camera-position", type=_camera_position, metavar="EX,EY,EZ,FX,FY,FZ,UX,UY,UZ",
                    help="explicit camera (overrides azimuth/elevation/zoom)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
+
+def _add_force_option(g) -> None:
+    g.add_argument("--force", action="store_true",
+                   help="write a folder output even into a folder holding other files (only "
+                        "morph's own file names are written there)")
 
 
 def _build_morph(args, keyframes=None):
@@ -143,23 +200,23 @@ def _build_morph(args, keyframes=None):
                                 pose=args.pose)
 
 
-def _n_frames(args, morph) -> int:
+def _n_frames(args, n_keyframes: int) -> int:
+    """Frames asked for, checked against what can be rendered, before anything is built."""
     if args.frames:
-        return args.frames
-    seconds = args.duration or float(len(morph.times) - 1)
-    return max(1, round(seconds * args.fps))
-
-
-def _check_output(path: Path) -> None:
-    """Fail before any work on an output we could not write."""
-    from .render import output_kind
-
-    kind = output_kind(path)
-    if kind != "png" and path.is_dir():
-        raise MorphError(f"{path}: is a folder, expected a {kind.upper()} file")
-    parent = path.parent
-    if not parent.is_dir():
-        raise MorphError(f"{path}: the folder {parent} does not exist")
+        n = args.frames
+    else:
+        intervals = n_keyframes if getattr(args, "closed", False) else n_keyframes - 1
+        seconds = args.duration or float(max(intervals, 1))
+        n = max(1, round(seconds * args.fps))
+    if n > MAX_FRAMES:
+        raise MorphError(f"{n} frames requested, more than {MAX_FRAMES}; ask for fewer "
+                         "(--frames, --duration, --fps)")
+    w, h = args.size
+    seconds = n * w * h / (640 * 480) * SECONDS_PER_VGA_FRAME
+    if seconds > MAX_RENDER_SECONDS:
+        raise MorphError(f"{n} frames of {w}x{h} would take about {seconds / 3600:.0f} hours to "
+                         "render; ask for fewer frames or a smaller --size")
+    return n
 
 
 def _camera_and_style(args, labels: tuple[str, ...] = ()):
@@ -174,18 +231,25 @@ def _camera_and_style(args, labels: tuple[str, ...] = ()):
 
 
 def _animate(args, keyframes=None) -> int:
-    from .render import render_morph
+    from .render import open_writer, render_morph
 
-    _check_output(args.output)
-    morph = _build_morph(args, keyframes)
-    compare = None
-    if args.compare:
-        from .shapes import MeshMorph
-
-        compare = MeshMorph(list(morph.keyframes), morph.faces, times=morph.times,
-                            method=args.compare, closed=morph.closed)
+    keyframes = keyframes or args.keyframes
+    n_frames = _n_frames(args, len(keyframes))
     camera, style = _camera_and_style(args)
-    info = render_morph(morph, args.output, n_frames=_n_frames(args, morph), fps=args.fps,
+    # The output is checked (and its temporary file made) before anything expensive is built.
+    writer = open_writer(args.output, args.fps, inputs=keyframes, force=args.force)
+    try:
+        morph = _build_morph(args, keyframes)
+        compare = None
+        if args.compare:
+            from .shapes import MeshMorph
+
+            compare = MeshMorph(list(morph.keyframes), morph.faces, times=morph.times,
+                                method=args.compare, closed=morph.closed)
+    except BaseException:
+        writer.discard()
+        raise
+    info = render_morph(morph, writer, n_frames=n_frames, fps=args.fps,
                         compare=compare, camera=camera, style=style, quiet=args.quiet)
     if not args.quiet:
         print(f"wrote {info.path} ({info.n_frames} frames, {info.size[0]}x{info.size[1]})")
@@ -197,22 +261,28 @@ def cmd_animate(args) -> int:
 
 
 def cmd_export(args) -> int:
-    from .render import _AtomicOutput
+    import shutil
 
-    if args.output.exists() and not args.output.is_dir():
-        raise MorphError(f"{args.output}: exists and is not a folder")
-    morph = _build_morph(args)
-    target = _AtomicOutput(args.output, is_dir=True)
+    from .output import OutputFolder
+    from .shapes import write_sequence
+
+    fmt = args.format
+    out = OutputFolder(args.output, kind=fmt, pattern=rf"frame-\d{{4,}}\.{fmt}",
+                       inputs=args.keyframes, force=args.force)
     try:
-        from .shapes import write_sequence
-
+        morph = _build_morph(args)
+        # A binary PLY is ~12 bytes a vertex and 13 a face, an OBJ about three times that.
+        per_frame = (12 * morph.n_vertices + 13 * len(morph.faces)) * (3 if fmt == "obj" else 1)
+        need, free = args.frames * per_frame, shutil.disk_usage(out.staging).free
+        if need > free:
+            raise MorphError(f"{args.output}: {args.frames} frames need about "
+                             f"{need / 2**20:.0f} MiB, only {free / 2**20:.0f} MiB free")
         ts = morph.sample_times(args.frames)
-        paths = write_sequence(target.tmp, morph.iter_frames(ts), morph.faces, fmt=args.format)
-        target.commit()
     except BaseException:
-        target.discard()
+        out.discard()
         raise
-    print(f"wrote {len(paths)} {args.format.upper()} files to {args.output}")
+    paths = write_sequence(out, morph.iter_frames(ts), morph.faces, fmt=fmt)
+    print(f"wrote {len(paths)} {fmt.upper()} files to {args.output}")
     return 0
 
 
@@ -243,25 +313,29 @@ def cmd_info(args) -> int:
 
 
 def cmd_modes(args) -> int:
-    from .render import frame_bounds, render_frames
+    from .render import frame_bounds, open_writer, render_frames
     from .shapes import load_keyframes, tangent_pca, vertex_weights
 
-    _check_output(args.output)
-    vertices, faces = load_keyframes(args.keyframes)
-    if len(vertices) < 3:
-        raise MorphError(f"modes of variation need at least 3 shapes, got {len(vertices)}")
-    w = vertex_weights(vertices, faces, args.weights)
-    pca = tangent_pca(vertices, weights=w)
+    writer = open_writer(args.output, args.fps, inputs=args.keyframes, force=args.force)
+    try:
+        vertices, faces = load_keyframes(args.keyframes)
+        if len(vertices) < 3:
+            raise MorphError(f"modes of variation need at least 3 shapes, got {len(vertices)}")
+        w = vertex_weights(vertices, faces, args.weights)
+        pca = tangent_pca(vertices, weights=w)
+    except BaseException:
+        writer.discard()
+        raise
     n_modes = min(args.modes, len(pca.components))
     phase = np.sin(2 * np.pi * np.arange(args.frames) / args.frames)
     amplitude = args.sigma * phase
     shapes = [pca.mode_shape(i, amplitude) for i in range(n_modes)]  # each (F, N, 3)
-    bounds = frame_bounds(x for s in shapes for x in s)
+    bounds = frame_bounds((x for s in shapes for x in s), np.unique(faces))
     labels = tuple(f"mode {i + 1} ({100 * pca.explained_variance_ratio[i]:.1f}%)"
                    for i in range(n_modes))
     camera, style = _camera_and_style(args, labels)
     frames = (tuple(s[f] for s in shapes) for f in range(args.frames))
-    info = render_frames(frames, faces, args.output, n_frames=args.frames, bounds=bounds,
+    info = render_frames(frames, faces, writer, n_frames=args.frames, bounds=bounds,
                          fps=args.fps, camera=camera, style=style, quiet=args.quiet)
     if not args.quiet:
         print(f"wrote {info.path} ({n_modes} modes, {info.n_frames} frames, +-{args.sigma:g} "
@@ -281,14 +355,14 @@ def cmd_demo(args) -> int:
         pose="interpolate", weights="area", fps=20.0, duration=None, frames=args.frames,
         size=args.size, compare="linear", background="white", color="#d8a47f", flat=False,
         edges=False, azimuth=30.0, elevation=35.0, zoom=1.1, up="y", camera_position=None,
-        quiet=args.quiet)
+        quiet=args.quiet, force=False)
     return _animate(ns, keyframes)
 
 
 def cmd_figures(args) -> int:
     from .figures import write_figures
 
-    for path in write_figures(args.output):
+    for path in write_figures(args.output, force=args.force):
         print(f"wrote {path}")
     return 0
 
@@ -340,8 +414,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = add("export", cmd_export, "write the morph as a sequence of mesh files")
     p.add_argument("keyframes", nargs="+", type=Path, metavar="KEYFRAME")
     p.add_argument("-o", "--output", required=True, type=Path, metavar="DIR",
-                   help="output folder (replaced atomically)")
-    p.add_argument("--frames", type=_positive(int), default=60, metavar="N",
+                   help="output folder (a new one, or a previous export of the same format)")
+    _add_force_option(p)
+    p.add_argument("--frames", type=_positive(int, MAX_FRAMES), default=60, metavar="N",
                    help="number of frames")
     p.add_argument("--format", default="ply", choices=["ply", "obj"], help="mesh file format")
     _add_morph_options(p)
@@ -355,10 +430,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="meshes sharing connectivity (at least 3)")
     g = p.add_argument_group("modes")
     _add_output_options(g)
-    g.add_argument("--modes", type=_positive(int), default=2, help="number of modes, side by side")
-    g.add_argument("--sigma", type=_positive(float), default=2.0,
+    g.add_argument("--modes", type=_positive(int, 16), default=2,
+                   help="number of modes, side by side")
+    g.add_argument("--sigma", type=_positive(float, 100.0), default=2.0,
                    help="amplitude, in standard deviations along each mode")
-    g.add_argument("--frames", type=_positive(int), default=48, metavar="N",
+    g.add_argument("--frames", type=_positive(int, MAX_FRAMES), default=48, metavar="N",
                    help="frames of one oscillation")
     _add_weights_option(g)
     _add_look_options(p)
@@ -366,7 +442,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = add("demo", cmd_demo, "morph the bundled starfish keyframes next to a linear blend")
     p.add_argument("-o", "--output", type=Path, metavar="OUT",
                    help="output .gif/.mp4/folder (default: renders/demo.gif)")
-    p.add_argument("--frames", type=_positive(int), default=100, metavar="N",
+    p.add_argument("--frames", type=_positive(int, MAX_FRAMES), default=100, metavar="N",
                    help="number of frames")
     p.add_argument("--size", type=_size, default=(960, 480), metavar="WxH", help="frame size")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
@@ -374,24 +450,68 @@ def build_parser() -> argparse.ArgumentParser:
     p = add("figures", cmd_figures, "reproduce the 2014 paper's examples as pictures")
     p.add_argument("-o", "--output", type=Path, default=ROOT / "renders" / "figures",
                    metavar="DIR", help="output folder")
+    _add_force_option(p)
     return parser
+
+
+def _one_line(text: str) -> str:
+    """Messages are one line, whatever a file name contains."""
+    return text.replace("\r", "\\r").replace("\n", "\\n")
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated(signum)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    previous = {}
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        try:
+            previous[sig] = signal.signal(sig, _raise_terminated)
+        except ValueError:  # not the main thread: leave the signals alone
+            pass
     try:
-        return args.func(args)
+        with warnings.catch_warnings():
+            # A successful run prints only its result: numerical or library warnings are
+            # either handled (and reported by the command) or noise.
+            warnings.simplefilter("ignore")
+            return args.func(args)
     except MorphError as exc:
-        print(f"morph {args.command}: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
+        return _fail(args, str(exc))
     except OSError as exc:
-        print(f"morph {args.command}: error: {exc.filename or ''}: {exc.strerror or exc}",
-              file=sys.stderr)
-        return EXIT_USAGE
+        if isinstance(exc, BrokenPipeError):
+            return _broken_pipe()
+        return _fail(args, f"{exc.filename or ''}: {exc.strerror or exc}")
+    except MemoryError:
+        return _fail(args, "out of memory; ask for fewer frames or a smaller --size")
     except KeyboardInterrupt:
-        print(f"morph {args.command}: interrupted, no output written", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _fail(args, "interrupted, no output written", EXIT_INTERRUPTED)
+    except Terminated as exc:
+        name = signal.Signals(exc.signum).name
+        return _fail(args, f"terminated by {name}, no output written", 128 + exc.signum)
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def _fail(args, message: str, code: int = EXIT_USAGE) -> int:
+    try:
+        print(_one_line(f"morph {args.command}: error: {message}"), file=sys.stderr)
+    except OSError:
+        pass
+    return code
+
+
+def _broken_pipe() -> int:
+    """The reader of stdout went away (``morph info | head -1``): stop quietly, like ``cat``."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+    return 128 + signal.SIGPIPE
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -15,6 +15,8 @@ __all__ = [
     "SingularShapeError",
     "KeyframeError",
     "ConvergenceError",
+    "UnsafeOutputError",
+    "EncoderError",
 ]
 
 
@@ -48,3 +50,12 @@ class KeyframeError(InvalidInputError):
 
 class ConvergenceError(MorphError, RuntimeError):
     """An iterative algorithm did not reach its tolerance."""
+
+
+class UnsafeOutputError(InvalidInputError):
+    """An output path that morph refuses to write: it would delete or overwrite files it did
+    not create (the current folder, a folder holding inputs, an input file, ...)."""
+
+
+class EncoderError(MorphError, OSError):
+    """Writing an output failed (the video encoder's exit status, an incomplete file)."""

@@ -17,6 +17,7 @@ import numpy as np
 
 from . import render as _render  # noqa: F401 - sets the EGL window before pyvista is imported
 from .examples import paper_examples
+from .output import OutputFolder
 from .spline import acceleration_energy, interpolate
 
 __all__ = ["write_figures"]
@@ -92,7 +93,7 @@ def figure_sphere(path: Path) -> Path:
 def figure_so3(path: Path, n_frames: int = 40) -> Path:
     import pyvista as pv
 
-    from .render import _AtomicOutput, _GifWriter
+    from .render import GifWriter
 
     m, rots = paper_examples()["SO3"]
     curve = interpolate(rots, m)
@@ -108,8 +109,7 @@ def figure_so3(path: Path, n_frames: int = 40) -> Path:
     pl.add_mesh(b_actor, color="#d8a47f", smooth_shading=False)
     pl.add_mesh(n_actor, color="#d62728")
     pl.camera_position = [(4.5, -4.5, 3.5), (0, 0, 0), (0, 0, 1)]
-    target = _AtomicOutput(path, is_dir=False)
-    writer = _GifWriter(target.tmp, fps=20)
+    writer = GifWriter(path, fps=20)
     try:
         for t in np.linspace(0, len(rots) - 1, n_frames):
             r = curve(t)
@@ -117,11 +117,9 @@ def figure_so3(path: Path, n_frames: int = 40) -> Path:
             n_actor.points = base_nose @ r.T
             pl.render()
             writer.append(pl.screenshot(return_img=True))
-        writer.close()
-        target.commit()
+        writer.commit()
     except BaseException:
-        writer.close()
-        target.discard()
+        writer.discard()
         raise
     finally:
         pl.close()
@@ -156,9 +154,17 @@ def figure_shapes(path: Path, n_between: int = 2) -> Path:
     return path
 
 
-def write_figures(folder: str | Path) -> list[Path]:
-    """Write all figures into folder (created if needed); return their paths."""
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    return [figure_r2(folder / "r2.png"), figure_sphere(folder / "sphere.png"),
-            figure_so3(folder / "so3.gif"), figure_shapes(folder / "shapes.png")]
+#: The file names `write_figures` writes (and the only ones it may replace in its folder).
+FIGURE_PATTERN = r"(r2|sphere|shapes)\.png|so3\.gif"
+
+
+def write_figures(folder: str | Path, *, force: bool = False) -> list[Path]:
+    """Write all figures into folder (created if needed, see :class:`morph.output.OutputFolder`
+    for what is refused); return their paths."""
+    out = OutputFolder(folder, kind="figures", pattern=FIGURE_PATTERN, force=force)
+    with out:
+        figure_r2(out.path("r2.png"))
+        figure_sphere(out.path("sphere.png"))
+        figure_so3(out.path("so3.gif"))
+        figure_shapes(out.path("shapes.png"))
+    return [Path(folder) / name for name in out.names]

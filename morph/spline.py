@@ -58,6 +58,11 @@ from .manifolds import Manifold
 __all__ = ["PiecewiseBezier", "interpolate", "acceleration_energy", "check_times", "METHODS"]
 
 METHODS = ("optimal", "alpha", "geodesic")
+#: Bounds on knot times: no interval shorter than MIN_INTERVAL of the whole span (the curves'
+#: velocities scale as 1/interval), a span of at least MIN_SPAN, no time beyond MAX_TIME.
+MIN_INTERVAL = 1e-9
+MIN_SPAN = 1e-9
+MAX_TIME = 1e15
 
 
 # -- private helpers: Euclidean systems ---------------------------------------------------------
@@ -72,9 +77,11 @@ def _spline_slope_weights(times: np.ndarray, closed: bool) -> np.ndarray:
         w_{n-1} + 2 w_n                                      = 3 delta_{n-1}
 
     Closed, n points (indices mod n): the inner row for every i. Returns W = A^{-1} C, shape
-    (n_points, n_points); its rows sum to zero (a constant has zero velocity).
+    (n_points, n_points); its rows sum to zero (a constant has zero velocity). Built on times
+    scaled to [0, 1] (W scales as 1/span), so that neither tiny nor huge times overflow.
     """
-    h = np.diff(times)
+    span = times[-1] - times[0]
+    h = np.diff(times) / span
     npts = len(h) if closed else len(h) + 1
     a = np.zeros((npts, npts))
     c = np.zeros((npts, npts))
@@ -94,7 +101,7 @@ def _spline_slope_weights(times: np.ndarray, closed: bool) -> np.ndarray:
         c[0, :2] = -3.0 / h[0], 3.0 / h[0]
         a[-1, -2:] = 1.0, 2.0
         c[-1, -2:] = -3.0 / h[-1], 3.0 / h[-1]
-    return np.linalg.solve(a, c)
+    return np.linalg.solve(a, c) / span
 
 
 def _chords(manifold: Manifold, p: np.ndarray, closed: bool):
@@ -348,8 +355,19 @@ def check_times(times, n_points: int, closed: bool) -> np.ndarray:
         )
     if not np.all(np.isfinite(t)):
         raise InvalidInputError("`times` contains NaN or Inf")
-    if np.any(np.diff(t) <= 0):
+    if np.any(np.abs(t) > MAX_TIME):
+        raise InvalidInputError(f"`times` must lie within +-{MAX_TIME:g}")
+    h = np.diff(t)
+    if np.any(h <= 0):
         raise InvalidInputError("`times` must be strictly increasing")
+    span = t[-1] - t[0]
+    if span < MIN_SPAN:
+        raise InvalidInputError(f"`times` span {span:g}, less than {MIN_SPAN:g}: scale them up")
+    i = int(np.argmin(h))
+    if h[i] < MIN_INTERVAL * span:
+        raise InvalidInputError(
+            f"`times` {t[i]:g} and {t[i + 1]:g} are too close (interval {h[i]:g} for a span of "
+            f"{span:g}); space the keyframe times apart")
     return t
 
 

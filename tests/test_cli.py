@@ -28,7 +28,7 @@ def run(args: list[str]) -> int:
 
 
 def leftovers(folder: Path) -> list[Path]:
-    return [p for p in folder.iterdir() if ".part" in p.name]
+    return [p for p in folder.iterdir() if p.name.startswith(".morph-tmp-")]
 
 
 def test_animate_gif_has_requested_frames_and_size(tmp_path):
@@ -64,7 +64,7 @@ def test_first_frame_is_the_first_keyframe_and_camera_is_steady(tmp_path):
     info = render_morph(morph, tmp_path / "png", n_frames=6, camera=camera, style=style,
                         quiet=True)
     assert info.n_frames == 6
-    assert all(c == info.cameras[0] for c in info.cameras)
+    assert len(info.cameras) == 1 and len(info.cameras[0]) == 3  # one steady camera
     bounds = frame_bounds(morph.iter_frames(morph.sample_times(6)))
     still = render_still(morph.keyframes[0], morph.faces, bounds=bounds, camera=camera,
                          style=style)
@@ -135,10 +135,10 @@ def test_errors_print_no_traceback_from_the_console_script(tmp_path):
 
 
 def test_interrupt_leaves_no_partial_output(tmp_path, monkeypatch, capsys):
-    from morph import render
+    from morph.render import scene
 
     calls = {"n": 0}
-    original = render._Scene.render
+    original = scene._Scene.render
 
     def interrupted(self, points):
         calls["n"] += 1
@@ -146,7 +146,7 @@ def test_interrupt_leaves_no_partial_output(tmp_path, monkeypatch, capsys):
             raise KeyboardInterrupt
         return original(self, points)
 
-    monkeypatch.setattr(render._Scene, "render", interrupted)
+    monkeypatch.setattr(scene._Scene, "render", interrupted)
     for name in ("a.gif", "a.mp4", "frames"):
         calls["n"] = 0
         assert run(["animate", *TUBE, "-o", tmp_path / name, "--frames", 6, *SMALL]) == 130
@@ -198,24 +198,24 @@ def test_demo_from_the_installed_command(tmp_path):
 def test_figures_command(tmp_path):
     assert run(["figures", "-o", tmp_path]) == 0
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names == ["r2.png", "shapes.png", "so3.gif", "sphere.png"]
+    assert names == [".morph-output.json", "r2.png", "shapes.png", "so3.gif", "sphere.png"]
 
 
 def test_gif_writer_memory_does_not_grow_with_frames(tmp_path):
-    from morph.render import _GifWriter
+    from morph.render import GifWriter
 
     rng = np.random.default_rng(0)
     img = rng.integers(0, 255, size=(64, 64, 3), dtype=np.uint8)
-    warm = _GifWriter(tmp_path / "warm.gif", fps=10)  # imports and caches outside the trace
+    warm = GifWriter(tmp_path / "warm.gif", fps=10)  # imports and caches outside the trace
     warm.append(img)
-    warm.close()
+    warm.commit()
     peaks = []
     for n in (5, 100):
         tracemalloc.start()
-        w = _GifWriter(tmp_path / f"{n}.gif", fps=10)
+        w = GifWriter(tmp_path / f"{n}.gif", fps=10)
         for i in range(n):
             w.append(np.roll(img, i, axis=0))
-        w.close()
+        w.commit()
         peaks.append(tracemalloc.get_traced_memory()[1])
         tracemalloc.stop()
         assert iio.imread(tmp_path / f"{n}.gif").shape[0] == n

@@ -135,14 +135,25 @@ class KendallShapes(Manifold):
         """
         x = self._check_shape(x, self.point_shape, "configuration")
         xc = x - self.centroid(x)[..., None, :]
-        size = np.sqrt(self.inner(xc, xc, xc))
+        size = self.centroid_size(xc)
         if np.any(size <= 0):
             raise SingularShapeError("the configuration is degenerate: all its points coincide")
-        z = xc / size[..., None, None]
+        # Divide by the largest coordinate first: the size alone may be subnormal or huge.
+        scale = np.abs(xc).max(axis=(-2, -1))[..., None, None]
+        z = (xc / scale) / (size[..., None, None] / scale)
         s = np.linalg.svd(np.sqrt(self.weights)[:, None] * z, compute_uv=False)
         if np.any(s[..., 1] <= SINGULAR_TOL * s[..., 0]):
             raise SingularShapeError("the configuration is collinear (a singular shape)")
         return z
+
+    def centroid_size(self, x: np.ndarray) -> np.ndarray:
+        """Weighted norm ||X - centroid||_M, shape (...), computed without over- or underflow
+        (the coordinates are scaled to at most 1 before squaring)."""
+        x = np.asarray(x, dtype=float)
+        xc = x - self.centroid(x)[..., None, :]
+        scale = np.abs(xc).max(axis=(-2, -1))
+        safe = np.where(scale > 0, scale, 1.0)[..., None, None]
+        return scale * np.sqrt(self.inner(xc / safe, xc / safe, xc / safe))
 
     def align(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """y turned by the proper rotation that brings it closest to x."""

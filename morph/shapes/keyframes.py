@@ -13,7 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import KeyframeError
+from ..errors import InvalidInputError, KeyframeError
+from ..output import AtomicFile, OutputFolder
 
 __all__ = ["load_keyframes", "load_mesh", "write_mesh", "write_sequence", "MESH_SUFFIXES"]
 
@@ -57,11 +58,22 @@ def _as_arrays(item, faces, label: str) -> tuple[np.ndarray, np.ndarray | None]:
         if flat.size % 4 or np.any(flat.reshape(-1, 4)[:, 0] != 3):
             raise KeyframeError(f"{label}: only triangle meshes are supported (triangulate first)")
         return np.asarray(item.points, dtype=float), flat.reshape(-1, 4)[:, 1:].astype(np.int64)
+    return as_float_array(item, label, KeyframeError), None
+
+
+def as_float_array(item, label: str, error=InvalidInputError) -> np.ndarray:
+    """A real numeric array as float64; raise ``error`` (naming ``label``) on complex, boolean,
+    object or string data, or on an empty array."""
     try:
-        v = np.asarray(item, dtype=float)
+        raw = np.asarray(item)
     except (TypeError, ValueError):
-        raise KeyframeError(f"{label}: not a mesh, a path or an array of vertices") from None
-    return v, None
+        raw = None
+    if raw is None or raw.dtype.kind not in "iuf":
+        kind = "no array" if raw is None else f"{raw.dtype} data"
+        raise error(f"{label}: expected real numbers (vertex coordinates), got {kind}")
+    if raw.size == 0:
+        raise error(f"{label}: the array is empty")
+    return raw.astype(float)
 
 
 def load_keyframes(
@@ -136,31 +148,36 @@ def _check_faces(f: np.ndarray, label: str) -> np.ndarray:
 
 def _check_not_degenerate(v: np.ndarray, label: str) -> None:
     centred = v - v.mean(axis=0)
-    s = np.linalg.svd(centred, compute_uv=False)
-    if s[0] <= 1e-12 * max(1.0, np.abs(v).max()):
+    scale = np.abs(centred).max()
+    # Relative to the coordinates' own scale (valid shapes may be 1e-30 or 1e200 across):
+    # normalise before the SVD, whose squares would under- or overflow.
+    if scale <= 1e-13 * np.abs(v).max() or scale == 0:
         raise KeyframeError(f"{label}: degenerate keyframe, all vertices are equal")
+    s = np.linalg.svd(centred / scale, compute_uv=False)
     if s[1] <= 1e-10 * s[0]:
         raise KeyframeError(f"{label}: degenerate keyframe, all vertices lie on one line")
 
 
-def write_mesh(path: str | os.PathLike, vertices: np.ndarray, faces: np.ndarray) -> None:
-    """Write one mesh (PLY or OBJ by suffix), vertex order kept, atomically (temp file + rename)."""
+def write_mesh(path: str | os.PathLike, vertices: np.ndarray, faces: np.ndarray, *,
+               inputs: Iterable = ()) -> Path:
+    """Write one mesh (PLY or OBJ by suffix), vertex order kept, atomically (see
+    :class:`morph.output.AtomicFile`); ``inputs`` are never overwritten."""
+    path = Path(path)
+    with AtomicFile(path, inputs=inputs) as tmp:
+        _write_mesh_file(tmp, vertices, faces, path.suffix.lower().lstrip("."))
+    return path
+
+
+def _write_mesh_file(path: Path, vertices: np.ndarray, faces: np.ndarray, kind: str) -> None:
     import trimesh
 
-    path = Path(path)
     mesh = trimesh.Trimesh(vertices=vertices, faces=faces, process=False)
-    tmp = path.with_name(f".{path.name}.part")
-    kind = path.suffix.lower().lstrip(".")
-    try:
-        if kind == "obj":
-            # 10 significant digits: a round trip is exact to ~1e-10 relative
-            tmp.write_text(trimesh.exchange.obj.export_obj(mesh, digits=10, include_normals=False,
-                                                           include_texture=False))
-        else:
-            mesh.export(tmp, file_type=kind)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    if kind == "obj":
+        # 10 significant digits: a round trip is exact to ~1e-10 relative
+        path.write_text(trimesh.exchange.obj.export_obj(mesh, digits=10, include_normals=False,
+                                                        include_texture=False))
+    else:
+        mesh.export(path, file_type=kind)
 
 
 def write_sequence(
@@ -168,21 +185,29 @@ def write_sequence(
     frames: Iterable[np.ndarray],
     faces: np.ndarray,
     fmt: str = "ply",
-    stem: str = "frame",
+    *,
+    inputs: Iterable = (),
+    force: bool = False,
 ) -> list[Path]:
-    """Write frames as ``{stem}-0000.{fmt}``, ... into directory (created if needed).
+    """Write frames as ``frame-0000.{fmt}``, ... into directory (created if needed).
 
-    Frames may be a lazy iterator: they are written one at a time.
+    Frames may be a lazy iterator: they are written one at a time. The folder is written safely
+    (:class:`morph.output.OutputFolder`): a previous sequence there is replaced whole (no mix of
+    two sequences), other files are never touched, and a folder holding other files, an input or
+    the current folder is refused unless ``force``. ``directory`` may also be an
+    :class:`~morph.output.OutputFolder` opened earlier (its kind is then the format).
     """
-    fmt = fmt.lower().lstrip(".")
-    if fmt not in ("ply", "obj"):
-        raise KeyframeError(f"`fmt` must be 'ply' or 'obj', got {fmt!r}")
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for i, v in enumerate(frames):
-        p = directory / f"{stem}-{i:04d}.{fmt}"
-        write_mesh(p, v, faces)
-        paths.append(p)
-    return paths
-
+    if isinstance(directory, OutputFolder):
+        out, fmt = directory, directory.kind
+    else:
+        fmt = fmt.lower().lstrip(".") if isinstance(fmt, str) else fmt
+        if fmt not in ("ply", "obj"):
+            raise InvalidInputError(f"`fmt` must be 'ply' or 'obj', got {fmt!r}")
+        out = OutputFolder(directory, kind=fmt, pattern=rf"frame-\d{{4,}}\.{fmt}",
+                           inputs=inputs, force=force)
+    with out:
+        for i, v in enumerate(frames):
+            _write_mesh_file(out.path(f"frame-{i:04d}.{fmt}"), v, faces, fmt)
+        if not out.names:
+            raise InvalidInputError("no frames to write")
+    return [out.target / n for n in out.names]

@@ -28,13 +28,14 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable, Iterator, Sequence
 from functools import cached_property
+from pathlib import Path
 
 import numpy as np
 
 from ..errors import CutLocusError, InvalidInputError, KeyframeError
 from ..manifolds import SO3, Euclidean, KendallShapes
 from ..spline import METHODS, PiecewiseBezier, check_times, interpolate
-from .keyframes import load_keyframes, write_sequence
+from .keyframes import as_float_array, load_keyframes, write_sequence
 from .span import KeyframeSpan
 from .weights import vertex_weights
 
@@ -43,6 +44,50 @@ __all__ = ["MeshMorph", "reference_frames", "BASELINES", "POSES"]
 #: Vertex-space baselines, for comparison: they ignore shape space and pose.
 BASELINES = ("linear", "vertex-spline")
 POSES = ("interpolate", "fixed")
+
+
+#: The most frames one call may ask for (about an hour at 24 fps).
+MAX_FRAMES = 100_000
+
+
+def _check_dtype(dtype) -> np.dtype:
+    try:
+        dtype = np.dtype(dtype)
+    except TypeError:
+        dtype = None
+    if dtype not in (np.dtype(np.float64), np.dtype(np.float32)):
+        raise InvalidInputError(f"`dtype` must be float64 or float32, got {dtype}")
+    return dtype
+
+
+def _physical_memory() -> int:
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - not POSIX
+        return 2**62
+
+
+#: A pose curve that leaves the keyframes' range by more than this factor (sizes) or this many
+#: extents (positions) is an error: it happens with very uneven keyframe times.
+MAX_EXCURSION = 10.0
+#: Likewise for the blend weights of the vertex baselines (the natural spline's stay below 1.3).
+MAX_BLEND_WEIGHT = 10.0
+
+
+def _check_excursion(curve: PiecewiseBezier, measure, limit: float, what: str) -> None:
+    """Sample the curve densely; raise if ``measure`` of a sample exceeds ``limit``."""
+    n = 32 * len(curve.segments)
+    t0, t1 = curve.times[0], curve.times[-1]
+    ts = np.linspace(t0, t1, n + 1)
+    worst = measure(curve(ts))
+    i = int(np.argmax(worst))
+    if worst[i] > limit:
+        seg = int(min(np.searchsorted(curve.times, ts[i], side="right") - 1,
+                      len(curve.segments) - 1))
+        raise InvalidInputError(
+            f"the keyframe times are too uneven: between times {curve.times[seg]:g} and "
+            f"{curve.times[seg + 1]:g} {what} would reach {worst[i]:.3g} (limit {limit:g}); "
+            "space the times more evenly, add keyframes or use method 'geodesic'")
 
 
 def _align_in_sequence(z: np.ndarray, full: KendallShapes):
@@ -124,7 +169,10 @@ class MeshMorph:
                 f"`method` must be one of {', '.join(METHODS + BASELINES)}, got {method!r}")
         if pose not in POSES:
             raise InvalidInputError(f"`pose` must be one of {', '.join(POSES)}, got {pose!r}")
+        keyframes = list(keyframes)
         vertices, self.faces = load_keyframes(keyframes, faces)
+        #: The keyframe files (if given as paths): outputs never overwrite them.
+        self.source_paths = tuple(Path(k) for k in keyframes if isinstance(k, str | os.PathLike))
         self.keyframes = np.stack(vertices)
         self.method, self.closed, self.pose = method, bool(closed), pose
         self.times = check_times(times, len(vertices), self.closed)
@@ -155,13 +203,15 @@ class MeshMorph:
         # vertex-spline -> the natural (periodic) cubic spline's cardinal functions.
         self.blend_curve = self._curve(np.eye(k), Euclidean(k),
                                        "geodesic" if self.method == "linear" else "optimal")
+        _check_excursion(self.blend_curve, lambda w: np.abs(w).max(axis=1), MAX_BLEND_WEIGHT,
+                         "a vertex's blend weight")
 
     def _build_shape_morph(self) -> None:
         k, n, _ = self.keyframes.shape
         full = KendallShapes(n, weights=self.weights)
         self.centroids = full.centroid(self.keyframes)
         centred = self.keyframes - self.centroids[:, None, :]
-        self.sizes = np.sqrt(full.inner(centred, centred, centred))
+        self.sizes = full.centroid_size(centred)
         aligned, self.orientations = _align_in_sequence(centred / self.sizes[:, None, None], full)
         self.aligned_preshapes = aligned
         self.span = KeyframeSpan(aligned, self.weights)
@@ -176,8 +226,20 @@ class MeshMorph:
             coeffs, Euclidean(*self.span.point_shape),
             "geodesic" if self.method == "geodesic" else "optimal")
         self.log_size_curve = self._curve(np.log(self.sizes)[:, None], Euclidean(1))
+        lo, hi = np.log(self.sizes.min()), np.log(self.sizes.max())
+        _check_excursion(
+            self.log_size_curve,
+            lambda x: np.exp(np.maximum(x[:, 0] - hi, lo - x[:, 0])), MAX_EXCURSION,
+            "the size (relative to the keyframes' range)")
         if self.pose == "interpolate":
             self.centroid_curve = self._curve(self.centroids, Euclidean(3))
+            box_lo, box_hi = self.centroids.min(axis=0), self.centroids.max(axis=0)
+            reach = float(np.linalg.norm(box_hi - box_lo)) + float(self.sizes.max())
+            _check_excursion(
+                self.centroid_curve,
+                lambda c: np.linalg.norm(np.maximum(c - box_hi, 0) + np.maximum(box_lo - c, 0),
+                                         axis=1) / reach, MAX_EXCURSION,
+                "the position (outside the keyframes' positions, relative to their extent)")
             try:
                 self.orientation_curve = self._curve(self.orientations, SO3())
             except CutLocusError:
@@ -200,12 +262,16 @@ class MeshMorph:
     def sample_times(self, n_frames: int) -> np.ndarray:
         """n_frames equally spaced times over the morph: [t_0, t_n] for an open morph, and
         [t_0, t_n) for a closed one (its last frame would repeat the first)."""
-        if int(n_frames) < 1:
-            raise InvalidInputError(f"the number of frames must be at least 1, got {n_frames}")
+        if isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer):
+            raise InvalidInputError(f"the number of frames must be an integer, got {n_frames!r}")
+        if not 1 <= n_frames <= MAX_FRAMES:
+            raise InvalidInputError(
+                f"the number of frames must be in 1..{MAX_FRAMES}, got {n_frames}")
         return np.linspace(self.times[0], self.times[-1], int(n_frames), endpoint=not self.closed)
 
     def _check_ts(self, ts) -> np.ndarray:
-        ts = np.atleast_1d(np.asarray(ts, dtype=float))
+        ts = as_float_array(ts, "`ts`") if np.size(ts) else np.empty(0)
+        ts = np.atleast_1d(ts)
         if ts.ndim != 1:
             raise InvalidInputError(f"`ts` must be a 1-D array of times, got shape {ts.shape}")
         return ts
@@ -288,8 +354,20 @@ class MeshMorph:
         return cache[dtype]
 
     def frames(self, ts, dtype=np.float64) -> np.ndarray:
-        """Vertices of the frames at times ts, shape (len(ts), N, 3), in one matrix product."""
+        """Vertices of the frames at times ts, shape (len(ts), N, 3), in one matrix product.
+
+        ``dtype``: float64 (default) or float32. An empty ``ts`` gives an empty array. For more
+        frames than fit in memory use :meth:`iter_frames`.
+        """
         ts = self._check_ts(ts)
+        dtype = _check_dtype(dtype)
+        if len(ts) == 0:
+            return np.empty((0, self.n_vertices, 3), dtype=dtype)
+        need = len(ts) * self.n_vertices * 3 * dtype.itemsize
+        if need > _physical_memory():
+            raise InvalidInputError(
+                f"{len(ts)} frames of {self.n_vertices} vertices need {need / 2**30:.1f} GiB, "
+                "more than this machine's memory; use iter_frames to stream them")
         rows = self._frame_coefficients(ts).astype(dtype, copy=False)
         if self._use_expanded_basis:
             return (rows @ self._basis_as(dtype)).reshape(len(ts), self.n_vertices, 3)
@@ -308,14 +386,21 @@ class MeshMorph:
     def iter_frames(self, ts, chunk: int = 16, dtype=np.float64) -> Iterator[np.ndarray]:
         """Frames one at a time, computed ``chunk`` at a time: memory does not grow with len(ts)."""
         ts = self._check_ts(ts)
+        if isinstance(chunk, bool) or not isinstance(chunk, int | np.integer) or chunk < 1:
+            raise InvalidInputError(f"`chunk` must be a positive integer, got {chunk!r}")
+        _check_dtype(dtype)
         for start in range(0, len(ts), chunk):
             yield from self.frames(ts[start : start + chunk], dtype=dtype)
 
-    def export(self, directory, n_frames: int | None = None, ts=None, fmt: str = "ply"):
-        """Write the mesh sequence (frames with the keyframes' faces) as PLY or OBJ files."""
+    def export(self, directory, n_frames: int | None = None, ts=None, fmt: str = "ply", *,
+               force: bool = False) -> list[Path]:
+        """Write the mesh sequence (frames with the keyframes' faces) as PLY or OBJ files
+        ``frame-0000.ply``, ... (see :func:`write_sequence`: a previous sequence in the folder is
+        replaced whole, other files are never touched, the keyframe files never overwritten)."""
         if ts is None:
             ts = self.sample_times(n_frames if n_frames is not None else 60)
-        return write_sequence(directory, self.iter_frames(ts), self.faces, fmt=fmt)
+        return write_sequence(directory, self.iter_frames(ts), self.faces, fmt=fmt,
+                              inputs=self.source_paths, force=force)
 
     def __repr__(self) -> str:
         k, n, _ = self.keyframes.shape

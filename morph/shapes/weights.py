@@ -14,12 +14,34 @@ MIN_WEIGHT_FRACTION = 1e-6
 
 
 def vertex_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Lumped (Voronoi) vertex areas: the diagonal of libigl's mass matrix, shape (N,)."""
+    """Lumped (Voronoi) vertex areas: the diagonal of libigl's mass matrix, shape (N,).
+
+    Faces of zero area (a repeated vertex index, collapsed triangles, common after decimation)
+    add nothing, and vertices that no face uses get 0. The mesh is scaled to unit size first
+    (areas are then scaled back), so that tiny or huge coordinates neither under- nor overflow.
+    """
+    areas, scale = _unit_areas(vertices, faces)
+    return areas * scale**2
+
+
+def _unit_areas(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, float]:
+    """Vertex areas of the mesh scaled by 1/scale (centred, largest coordinate 1), and scale."""
     import igl
 
-    m = igl.massmatrix(np.ascontiguousarray(vertices, dtype=float),
-                       np.ascontiguousarray(faces, dtype=np.int64), igl.MASSMATRIX_TYPE_VORONOI)
-    return np.asarray(m.diagonal(), dtype=float)
+    v = np.asarray(vertices, dtype=float)
+    f = np.asarray(faces, dtype=np.int64)
+    scale = float(np.abs(v - v.mean(axis=0)).max()) or 1.0
+    v = (v - v.mean(axis=0)) / scale
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    double_area = np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    keep = double_area > 1e-14 * max(float(double_area.max(initial=0.0)), 1e-300)
+    areas = np.zeros(len(v))
+    if np.any(keep):
+        m = igl.massmatrix(np.ascontiguousarray(v), np.ascontiguousarray(f[keep]),
+                           igl.MASSMATRIX_TYPE_VORONOI)
+        d = np.asarray(m.diagonal(), dtype=float)
+        areas[: len(d)] = d  # libigl sizes the matrix by the largest index used
+    return np.nan_to_num(areas, nan=0.0, posinf=0.0, neginf=0.0), scale
 
 
 def vertex_weights(keyframes: list[np.ndarray], faces: np.ndarray, weights="area") -> np.ndarray:
@@ -41,9 +63,13 @@ def vertex_weights(keyframes: list[np.ndarray], faces: np.ndarray, weights="area
             w = np.ones(n)
         elif weights == "area":
             w = np.zeros(n)
-            for v in keyframes:
-                a = vertex_areas(v, faces)
-                w += a / a.sum()
+            for j, v in enumerate(keyframes):
+                a, _ = _unit_areas(v, faces)
+                total = a.sum()
+                if not total > 0:
+                    raise InvalidInputError(
+                        f"keyframe {j}: every face has zero area; use weights='uniform'")
+                w += a / total
         else:
             raise InvalidInputError(
                 f"`weights` must be 'area', 'uniform' or an array, got {weights!r}")

@@ -1,16 +1,16 @@
-"""Offscreen rendering of morphs with pyvista: GIF, MP4 or a folder of PNGs.
+"""Offscreen rendering of morphs with pyvista: the scene, the camera, the render loop.
 
 Frames are rendered with one steady camera, set once from the union of the bounds of every frame
-(nothing leaves the picture, no jitter), and streamed to the writer: memory does not depend on the
-number of frames. Output goes to a temporary file (or folder) beside the target and is renamed
-into place only when complete, so an error or Ctrl-C never leaves a partial file behind.
+(nothing leaves the picture, no jitter), and streamed to a writer (:mod:`morph.render.writers`):
+memory does not depend on the number of frames, and the output is moved into place only when
+complete, so an error or an interrupt never leaves a partial file behind.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 import os
-import shutil
 import sys
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -18,13 +18,15 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InvalidInputError
+from ..errors import InvalidInputError
+from ..output import AtomicFile
+from .writers import Mp4Writer, open_writer, output_kind
 
 # Without a display VTK would first try X and warn; go straight to EGL (Mesa, on the CPU).
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
-__all__ = ["Camera", "RenderStyle", "render_frames", "render_morph", "render_still",
-           "frame_bounds", "output_kind"]
+__all__ = ["Camera", "RenderStyle", "RenderInfo", "render_frames", "render_morph",
+           "render_still", "frame_bounds", "check_color"]
 
 UP_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 
@@ -45,6 +47,35 @@ class Camera:
     up: str = "y"
     position: tuple | None = None
     view_angle: float = 30.0
+
+    def __post_init__(self):
+        for name in ("azimuth", "elevation", "zoom", "view_angle"):
+            value = getattr(self, name)
+            if not isinstance(value, int | float) or not math.isfinite(value):
+                raise InvalidInputError(f"Camera: `{name}` must be a finite number, got {value!r}")
+        if self.zoom <= 0:
+            raise InvalidInputError(f"Camera: `zoom` must be positive, got {self.zoom}")
+        if not 0 < self.view_angle < 180:
+            raise InvalidInputError(f"Camera: `view_angle` must be in (0, 180), got "
+                                    f"{self.view_angle}")
+        if self.up not in UP_AXES:
+            raise InvalidInputError(f"Camera: `up` must be one of x, y, z, got {self.up!r}")
+        if self.position is not None:
+            try:
+                pos = np.asarray(self.position, dtype=float)
+            except (TypeError, ValueError):
+                pos = np.empty(0)
+            if pos.shape != (3, 3) or not np.all(np.isfinite(pos)):
+                raise InvalidInputError(
+                    "Camera: `position` must be three finite (x, y, z) triples: eye, focal "
+                    "point, view-up")
+            view = pos[1] - pos[0]
+            if np.linalg.norm(view) == 0:
+                raise InvalidInputError("Camera: the eye and the focal point coincide")
+            if np.linalg.norm(np.cross(view, pos[2])) <= 1e-9 * np.linalg.norm(view) * max(
+                    np.linalg.norm(pos[2]), 1e-300):
+                raise InvalidInputError(
+                    "Camera: the view-up vector is zero or parallel to the view direction")
 
     def resolve(self, bounds: np.ndarray, aspect: float = 1.0) -> list[tuple]:
         """The pyvista camera position (eye, focal point, view up) for these bounds."""
@@ -77,128 +108,34 @@ class RenderStyle:
     edges: bool = False
     labels: Sequence[str] = field(default_factory=tuple)
 
-
-# -- writers ------------------------------------------------------------------------------------
-def output_kind(path: str | os.PathLike) -> str:
-    """'gif', 'mp4' or 'png' (a folder) from the output path; raise on anything else."""
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix in (".gif", ".mp4"):
-        return suffix[1:]
-    if suffix == "" or path.is_dir():
-        return "png"
-    raise InvalidInputError(
-        f"{path.name}: unsupported output type {suffix!r}; use .gif, .mp4 or a folder")
-
-
-class _AtomicOutput:
-    """A temporary file or folder next to ``target``, moved into place by ``commit``."""
-
-    def __init__(self, target: Path, is_dir: bool):
-        self.target = target
-        parent = target.parent if str(target.parent) else Path(".")
-        if not parent.is_dir():
-            raise InvalidInputError(f"{target}: the folder {parent} does not exist")
-        suffix = "" if is_dir else target.suffix
-        self.tmp = parent / f".{target.name}.part{suffix}"
-        self.is_dir = is_dir
-        self.discard()
-        if is_dir:
-            self.tmp.mkdir()
-
-    def commit(self) -> None:
-        if self.is_dir:
-            if self.target.exists():
-                shutil.rmtree(self.target)
-            os.replace(self.tmp, self.target)
-        else:
-            os.replace(self.tmp, self.target)
-
-    def discard(self) -> None:
-        if self.tmp.is_dir():
-            shutil.rmtree(self.tmp)
-        elif self.tmp.exists():
-            self.tmp.unlink()
+    def __post_init__(self):
+        try:
+            w, h = (int(v) for v in self.size)
+            ok = tuple(self.size) == (w, h)
+        except (TypeError, ValueError):
+            ok = False
+        if not ok or not (MIN_SIZE <= w <= MAX_SIZE and MIN_SIZE <= h <= MAX_SIZE):
+            raise InvalidInputError(
+                f"RenderStyle: `size` must be (width, height) with each in {MIN_SIZE}..{MAX_SIZE},"
+                f" got {self.size!r}")
+        for name in ("background", "color"):
+            check_color(getattr(self, name), name)
 
 
-class _GifWriter:
-    """Streaming GIF: each frame is quantised and encoded as it comes, with Pillow's per-frame
-    GIF encoder (Pillow's own multi-frame save keeps every frame in memory until the end)."""
-
-    def __init__(self, path: Path, fps: float):
-        self.fp = open(path, "wb")  # noqa: SIM115 - closed in close()
-        self.duration = max(1, round(100.0 / fps)) * 10  # GIF stores 10 ms steps
-        self.started = False
-
-    def append(self, rgb: np.ndarray) -> None:
-        from PIL import GifImagePlugin, Image
-
-        im = Image.fromarray(rgb[..., :3]).quantize(colors=255, method=Image.Quantize.MEDIANCUT,
-                                                    dither=Image.Dither.NONE)
-        if not self.started:
-            header, _ = GifImagePlugin.getheader(im, info={"loop": 0, "duration": self.duration})
-            for chunk in header:
-                self.fp.write(chunk)
-            self.started = True
-        params = {"duration": self.duration, "include_color_table": True, "disposal": 1}
-        write_frame = getattr(GifImagePlugin, "_write_frame_data", None)
-        if write_frame is not None:
-            # Straight to the file. (The public `getdata` keeps its chunks on a class made per
-            # call, which only the cyclic garbage collector frees: memory would grow.)
-            im.encoderinfo = params
-            write_frame(self.fp, im, (0, 0), params)
-        else:  # pragma: no cover - older Pillow
-            for chunk in GifImagePlugin.getdata(im, **params):
-                self.fp.write(chunk)
-
-    def close(self) -> None:
-        if self.fp.closed:
-            return
-        if self.started:
-            self.fp.write(b";")
-        self.fp.close()
+#: Frame sizes accepted (VTK aborts the process on huge offscreen windows).
+MIN_SIZE, MAX_SIZE = 16, 8192
 
 
-class _Mp4Writer:
-    """H.264 MP4 through imageio-ffmpeg, fed frame by frame."""
+def check_color(value, name: str = "color") -> None:
+    """Raise :class:`InvalidInputError` unless pyvista understands the colour."""
+    import pyvista as pv
 
-    def __init__(self, path: Path, fps: float):
-        import imageio_ffmpeg
-
-        self.path, self.fps = path, fps
-        self.gen = None
-        self.ffmpeg = imageio_ffmpeg
-
-    def append(self, rgb: np.ndarray) -> None:
-        rgb = np.ascontiguousarray(rgb[..., :3])
-        if self.gen is None:
-            h, w = rgb.shape[:2]
-            self.gen = self.ffmpeg.write_frames(
-                str(self.path), (w, h), fps=self.fps, codec="libx264", quality=7,
-                macro_block_size=1, pix_fmt_out="yuv420p", output_params=["-f", "mp4"])
-            self.gen.send(None)
-        self.gen.send(rgb)
-
-    def close(self) -> None:
-        if self.gen is not None:
-            self.gen.close()
-
-
-class _PngWriter:
-    def __init__(self, folder: Path, fps: float):
-        self.folder, self.count = folder, 0
-
-    def append(self, rgb: np.ndarray) -> None:
-        import imageio.v3 as iio
-
-        iio.imwrite(self.folder / f"frame-{self.count:04d}.png", rgb[..., :3])
-        self.count += 1
-
-    def close(self) -> None:
-        pass
-
-
-_WRITERS = {"gif": _GifWriter, "mp4": _Mp4Writer, "png": _PngWriter}
+    try:
+        pv.Color(value)
+    except Exception:  # noqa: BLE001 - pyvista raises ValueError or TypeError
+        raise InvalidInputError(
+            f"`{name}`: {value!r} is not a colour (use a name such as 'white' or a hex code "
+            "such as '#d8a47f')") from None
 
 
 # -- progress -----------------------------------------------------------------------------------
@@ -223,12 +160,19 @@ class _Progress:
 
 
 # -- rendering ----------------------------------------------------------------------------------
-def frame_bounds(frames: Iterable[np.ndarray]) -> np.ndarray:
-    """Union of the bounding boxes of frames, shape (2, 3): [min, max]."""
+def frame_bounds(frames: Iterable[np.ndarray], used: np.ndarray | None = None) -> np.ndarray:
+    """Union of the bounding boxes of frames, shape (2, 3): [min, max].
+
+    ``used``: indices of the vertices to count (those referenced by a face: an unreferenced
+    vertex is not drawn and must not enlarge the view)."""
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
     for x in frames:
+        if used is not None:
+            x = x[used]
         lo = np.minimum(lo, x.min(axis=0))
         hi = np.maximum(hi, x.max(axis=0))
+    if not np.all(np.isfinite(lo)):
+        raise InvalidInputError("no frames to render")
     return np.stack([lo, hi])
 
 
@@ -304,14 +248,15 @@ class _Scene:
         self.plotter.close()
 
 
-@dataclass
+@dataclass(frozen=True)
 class RenderInfo:
-    """What a render did: the output, frame count, size, and the camera of every frame."""
+    """What a render wrote: the output, the number of frames, their size and the (steady)
+    camera, as pyvista camera positions, one per panel."""
 
     path: Path
     n_frames: int
     size: tuple[int, int]
-    cameras: list = field(default_factory=list)
+    cameras: tuple = ()
 
 
 def render_frames(
@@ -325,48 +270,53 @@ def render_frames(
     camera: Camera | None = None,
     style: RenderStyle | None = None,
     quiet: bool = False,
+    inputs: Iterable = (),
+    force: bool = False,
 ) -> RenderInfo:
     """Render frames (each a sequence of one (N, 3) array per panel) into out (.gif/.mp4/folder).
 
-    Written atomically: into a temporary file beside ``out``, renamed on success, removed on any
-    error or interrupt.
+    Written atomically (see :mod:`morph.output`): into a temporary file beside ``out``, checked
+    and renamed on success, removed on any error or interrupt. ``inputs`` are never overwritten;
+    ``force`` allows a folder output that would otherwise be refused. ``out`` may also be a
+    writer already opened with :func:`~morph.render.writers.open_writer` (to check the output
+    before expensive work); it is then committed or discarded here.
     """
     camera, style = camera or Camera(), style or RenderStyle()
-    kind = output_kind(out)
-    out = Path(out)
     w, h = style.size
-    if kind == "mp4" and (w % 2 or h % 2):
-        raise InvalidInputError(f"MP4 needs an even width and height, got {w}x{h}")
-    target = _AtomicOutput(out, is_dir=(kind == "png"))
-    info = RenderInfo(out, 0, (w, h))
-    scene = writer = None
+    if isinstance(out, str | os.PathLike):
+        kind = output_kind(out)
+        if not (isinstance(fps, int | float) and math.isfinite(fps) and fps > 0):
+            raise InvalidInputError(f"`fps` must be a positive finite number, got {fps!r}")
+        if kind == "mp4" and (w % 2 or h % 2):
+            raise InvalidInputError(f"MP4 needs an even width and height, got {w}x{h}")
+        writer = open_writer(out, fps, inputs=inputs, force=force)
+    else:
+        writer = out
+    scene = None
+    count = 0
     try:
+        if isinstance(writer, Mp4Writer) and (w % 2 or h % 2):
+            raise InvalidInputError(f"MP4 needs an even width and height, got {w}x{h}")
         frames = iter(frames)
-        first = next(frames)
+        first = next(frames, None)
+        if first is None:
+            raise InvalidInputError("no frames to render")
         scene = _Scene(faces, len(first[0]), len(first), bounds, camera, style)
-        writer = _WRITERS[kind](target.tmp, fps)
+        cameras = tuple(scene.cameras())
         progress = _Progress(n_frames, quiet)
         for pts in itertools.chain([first], frames):
             writer.append(scene.render(pts))
-            info.cameras.append(scene.cameras())
-            info.n_frames += 1
+            count += 1
             progress.step()
-        writer.close()
-        writer = None
-        target.commit()
+        path = writer.commit()
     except BaseException:
-        # Any failure, Ctrl-C included: no partial output.
-        if writer is not None:
-            try:
-                writer.close()
-            except Exception:  # noqa: BLE001 - the original error matters, not this one
-                pass
-        target.discard()
+        # Any failure, Ctrl-C and SIGTERM included: no partial output.
+        writer.discard()
         raise
     finally:
         if scene is not None:
             scene.close()
-    return info
+    return RenderInfo(Path(path), count, (w, h), cameras)
 
 
 def render_morph(
@@ -379,19 +329,28 @@ def render_morph(
     camera: Camera | None = None,
     style: RenderStyle | None = None,
     quiet: bool = False,
+    force: bool = False,
 ) -> RenderInfo:
     """Render a :class:`~morph.MeshMorph` (and, side by side, a ``compare`` morph of the same
-    keyframes, e.g. the linear blend) into an animation."""
+    keyframes, e.g. the linear blend) into an animation. The morph's keyframe files are never
+    overwritten."""
     style = style or RenderStyle()
-    ts = morph.sample_times(n_frames)
+    try:
+        ts = morph.sample_times(n_frames)
+    except BaseException:
+        if not isinstance(out, str | os.PathLike):
+            out.discard()
+        raise
     morphs = [morph] + ([compare] if compare is not None else [])
-    bounds = frame_bounds(x for m in morphs for x in m.iter_frames(ts, chunk=32))
+    used = np.unique(morph.faces)
+    bounds = frame_bounds((x for m in morphs for x in m.iter_frames(ts, chunk=32)), used)
     if compare is not None and not style.labels:
         style = RenderStyle(**{**style.__dict__, "labels": (
             f"shape space ({morph.method})", f"vertex blend ({compare.method})")})
     frames = zip(*(m.iter_frames(ts, chunk=16) for m in morphs), strict=True)
     return render_frames(frames, morph.faces, out, n_frames=n_frames, bounds=bounds, fps=fps,
-                         camera=camera, style=style, quiet=quiet)
+                         camera=camera, style=style, quiet=quiet, inputs=morph.source_paths,
+                         force=force)
 
 
 def render_still(
@@ -406,7 +365,8 @@ def render_still(
     """Render one mesh; return the RGB image and, if ``out`` is given, write it as PNG."""
     style = style or RenderStyle()
     vertices = np.asarray(vertices, dtype=float)
-    bounds = frame_bounds([vertices]) if bounds is None else np.asarray(bounds)
+    faces = np.asarray(faces)
+    bounds = frame_bounds([vertices], np.unique(faces)) if bounds is None else np.asarray(bounds)
     scene = _Scene(np.asarray(faces), len(vertices), 1, bounds, camera or Camera(), style)
     try:
         img = scene.render([vertices])[..., :3]
@@ -415,5 +375,6 @@ def render_still(
     if out is not None:
         import imageio.v3 as iio
 
-        iio.imwrite(out, img)
+        with AtomicFile(out) as tmp:
+            iio.imwrite(tmp, img, extension=".png")
     return img

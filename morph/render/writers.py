@@ -1,0 +1,222 @@
+"""Streaming writers for rendered frames: GIF, MP4 (H.264) and a folder of PNGs.
+
+Each writer is opened on the target path, takes RGB frames one at a time (memory does not grow
+with their number), and ends with :meth:`commit` (check the result, move it into place) or
+:meth:`discard` (remove what it wrote, leave the target as it was). The safety rules are those of
+:mod:`morph.output`.
+"""
+
+from __future__ import annotations
+
+import os
+import struct
+import subprocess
+import tempfile
+from collections.abc import Iterable
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import EncoderError, InvalidInputError
+from ..output import AtomicFile, OutputFolder
+
+__all__ = ["output_kind", "open_writer", "GifWriter", "Mp4Writer", "PngWriter", "check_mp4",
+           "check_gif", "FRAME_PATTERN"]
+
+#: File names of a PNG frame sequence.
+FRAME_PATTERN = r"frame-\d{4,}\.png"
+
+
+def output_kind(path: str | os.PathLike) -> str:
+    """'gif', 'mp4' or 'png' (a folder) from the output path; raise on anything else."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix in (".gif", ".mp4"):
+        return suffix[1:]
+    if suffix == "" or path.is_dir():
+        return "png"
+    raise InvalidInputError(
+        f"{path.name}: unsupported output type {suffix!r}; use .gif, .mp4 or a folder")
+
+
+def check_gif(path: Path) -> None:
+    """Raise :class:`EncoderError` unless the file is a complete GIF (header and trailer)."""
+    with open(path, "rb") as fp:
+        head = fp.read(6)
+        fp.seek(-1, os.SEEK_END)
+        tail = fp.read(1)
+    if head not in (b"GIF87a", b"GIF89a") or tail != b";":
+        raise EncoderError(f"{path.name}: the GIF written is incomplete")
+
+
+def check_mp4(path: Path) -> None:
+    """Raise :class:`EncoderError` unless the file's top-level MP4 boxes tile it exactly and
+    include ``ftyp``, ``moov`` and ``mdat`` (a truncated file lacks the final ``moov``)."""
+    size = path.stat().st_size
+    seen = set()
+    with open(path, "rb") as fp:
+        pos = 0
+        while pos < size:
+            fp.seek(pos)
+            head = fp.read(8)
+            if len(head) < 8:
+                break
+            length, kind = struct.unpack(">I4s", head)
+            if length == 1:
+                length = struct.unpack(">Q", fp.read(8))[0]
+            elif length == 0:
+                length = size - pos
+            if length < 8:
+                break
+            seen.add(kind)
+            pos += length
+    if pos != size or not {b"ftyp", b"moov", b"mdat"} <= seen:
+        raise EncoderError(f"{path.name}: the MP4 written is incomplete (no index); "
+                           "is the disk full?")
+
+
+class GifWriter:
+    """Looping GIF, each frame quantised and encoded as it comes with Pillow's per-frame GIF
+    encoder (Pillow's own multi-frame save keeps every frame in memory until the end)."""
+
+    def __init__(self, path: str | os.PathLike, fps: float, *, inputs: Iterable = ()):
+        self.out = AtomicFile(path, inputs=inputs, check=check_gif)
+        self.fp = open(self.out.tmp, "wb")  # noqa: SIM115 - closed in commit/discard
+        self.duration = max(1, round(100.0 / fps)) * 10  # GIF stores 10 ms steps
+        self.started = False
+
+    def append(self, rgb: np.ndarray) -> None:
+        from PIL import GifImagePlugin, Image
+
+        im = Image.fromarray(rgb[..., :3]).quantize(colors=255, method=Image.Quantize.MEDIANCUT,
+                                                    dither=Image.Dither.NONE)
+        if not self.started:
+            header, _ = GifImagePlugin.getheader(im, info={"loop": 0, "duration": self.duration})
+            for chunk in header:
+                self.fp.write(chunk)
+            self.started = True
+        params = {"duration": self.duration, "include_color_table": True, "disposal": 1}
+        write_frame = getattr(GifImagePlugin, "_write_frame_data", None)
+        if write_frame is not None:
+            # Straight to the file. (The public `getdata` keeps its chunks on a class made per
+            # call, which only the cyclic garbage collector frees: memory would grow.)
+            im.encoderinfo = params
+            write_frame(self.fp, im, (0, 0), params)
+        else:  # pragma: no cover - older Pillow
+            for chunk in GifImagePlugin.getdata(im, **params):
+                self.fp.write(chunk)
+
+    def commit(self) -> Path:
+        if not self.started:
+            raise InvalidInputError("no frames to write")
+        self.fp.write(b";")
+        self.fp.close()  # flushes: a full disk raises here
+        return self.out.commit()
+
+    def discard(self) -> None:
+        self.fp.close()
+        self.out.discard()
+
+
+class Mp4Writer:
+    """H.264 MP4 (yuv420p, CRF 15) through the ffmpeg binary of imageio-ffmpeg, fed raw frames
+    on a pipe. The encoder's exit status and the finished file's structure are checked before
+    the file is moved into place."""
+
+    def __init__(self, path: str | os.PathLike, fps: float, *, inputs: Iterable = (),
+                 crf: int = 15):
+        self.out = AtomicFile(path, inputs=inputs, check=check_mp4)
+        self.fps, self.crf = fps, crf
+        self.proc: subprocess.Popen | None = None
+        self.log = None
+
+    def _start(self, w: int, h: int) -> None:
+        import imageio_ffmpeg
+
+        fps = str(Fraction(self.fps).limit_denominator(1001))
+        cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-nostdin", "-loglevel", "error",
+               "-f", "rawvideo", "-vcodec", "rawvideo", "-s", f"{w}x{h}", "-pix_fmt", "rgb24",
+               "-r", fps, "-i", "-", "-an", "-vcodec", "libx264", "-pix_fmt", "yuv420p",
+               "-crf", str(self.crf), "-f", "mp4", str(self.out.tmp)]
+        self.log = tempfile.TemporaryFile()  # noqa: SIM115 - closed in commit/discard
+        self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                                     stderr=self.log)
+
+    def _encoder_message(self) -> str:
+        self.log.seek(0)
+        lines = [ln.strip() for ln in self.log.read().decode(errors="replace").splitlines()]
+        lines = [ln for ln in lines if ln]
+        return lines[-1] if lines else f"exit status {self.proc.returncode}"
+
+    def append(self, rgb: np.ndarray) -> None:
+        rgb = np.ascontiguousarray(rgb[..., :3])
+        if self.proc is None:
+            self._start(rgb.shape[1], rgb.shape[0])
+        try:
+            self.proc.stdin.write(rgb.tobytes())
+        except (BrokenPipeError, OSError):
+            self.proc.wait()
+            raise EncoderError(f"{self.out.target}: the video encoder failed: "
+                               f"{self._encoder_message()}") from None
+
+    def commit(self) -> Path:
+        if self.proc is None:
+            raise InvalidInputError("no frames to write")
+        try:
+            self.proc.stdin.close()
+        except OSError:
+            pass
+        code = self.proc.wait()
+        if code != 0:
+            msg = self._encoder_message()
+            self.discard()
+            raise EncoderError(f"{self.out.target}: the video encoder failed: {msg}")
+        self.log.close()
+        return self.out.commit()
+
+    def discard(self) -> None:
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
+        if self.log is not None:
+            self.log.close()
+        self.out.discard()
+
+
+class PngWriter:
+    """A folder of ``frame-0000.png``, ... (see :class:`morph.output.OutputFolder`)."""
+
+    def __init__(self, path: str | os.PathLike, fps: float, *, inputs: Iterable = (),
+                 force: bool = False):
+        self.out = OutputFolder(path, kind="png", pattern=FRAME_PATTERN, inputs=inputs,
+                                force=force)
+        self.count = 0
+
+    def append(self, rgb: np.ndarray) -> None:
+        import imageio.v3 as iio
+
+        iio.imwrite(self.out.path(f"frame-{self.count:04d}.png"), rgb[..., :3])
+        self.count += 1
+
+    def commit(self) -> Path:
+        if self.count == 0:
+            raise InvalidInputError("no frames to write")
+        self.out.commit()
+        return self.out.target
+
+    def discard(self) -> None:
+        self.out.discard()
+
+
+def open_writer(path: str | os.PathLike, fps: float, *, inputs: Iterable = (),
+                force: bool = False):
+    """The writer for ``path`` by its extension: ``.gif``, ``.mp4``, else a PNG folder.
+
+    Opening it checks the target (and creates the temporary file or folder), so call it before
+    any expensive work.
+    """
+    kind = output_kind(path)
+    if kind == "png":
+        return PngWriter(path, fps, inputs=inputs, force=force)
+    return (GifWriter if kind == "gif" else Mp4Writer)(path, fps, inputs=inputs)
