@@ -6,6 +6,7 @@ Every error is one line on stderr and exit code 2, with no traceback and no part
 from __future__ import annotations
 
 import argparse
+import logging
 import math
 import os
 import signal
@@ -246,11 +247,11 @@ def _animate(args, keyframes=None) -> int:
 
             compare = MeshMorph(list(morph.keyframes), morph.faces, times=morph.times,
                                 method=args.compare, closed=morph.closed)
+        info = render_morph(morph, writer, n_frames=n_frames, fps=args.fps,
+                            compare=compare, camera=camera, style=style, quiet=args.quiet)
     except BaseException:
         writer.discard()
         raise
-    info = render_morph(morph, writer, n_frames=n_frames, fps=args.fps,
-                        compare=compare, camera=camera, style=style, quiet=args.quiet)
     if not args.quiet:
         print(f"wrote {info.path} ({info.n_frames} frames, {info.size[0]}x{info.size[1]})")
     return 0
@@ -316,6 +317,7 @@ def cmd_modes(args) -> int:
     from .render import frame_bounds, open_writer, render_frames
     from .shapes import load_keyframes, tangent_pca, vertex_weights
 
+    _n_frames(args, 2)  # the size and frame-count bounds of animate
     writer = open_writer(args.output, args.fps, inputs=args.keyframes, force=args.force)
     try:
         vertices, faces = load_keyframes(args.keyframes)
@@ -323,20 +325,24 @@ def cmd_modes(args) -> int:
             raise MorphError(f"modes of variation need at least 3 shapes, got {len(vertices)}")
         w = vertex_weights(vertices, faces, args.weights)
         pca = tangent_pca(vertices, weights=w)
+        n_modes = min(args.modes, len(pca.components))
+        amplitude = args.sigma * np.sin(2 * np.pi * np.arange(args.frames) / args.frames)
+
+        def mode_frames():  # lazily, 16 frames at a time: memory does not grow with --frames
+            for start in range(0, args.frames, 16):
+                chunk = [pca.mode_shape(i, amplitude[start : start + 16])
+                         for i in range(n_modes)]
+                yield from zip(*chunk, strict=True)
+
+        bounds = frame_bounds((x for frame in mode_frames() for x in frame), np.unique(faces))
+        labels = tuple(f"mode {i + 1} ({100 * pca.explained_variance_ratio[i]:.1f}%)"
+                       for i in range(n_modes))
+        camera, style = _camera_and_style(args, labels)
+        info = render_frames(mode_frames(), faces, writer, n_frames=args.frames, bounds=bounds,
+                             fps=args.fps, camera=camera, style=style, quiet=args.quiet)
     except BaseException:
         writer.discard()
         raise
-    n_modes = min(args.modes, len(pca.components))
-    phase = np.sin(2 * np.pi * np.arange(args.frames) / args.frames)
-    amplitude = args.sigma * phase
-    shapes = [pca.mode_shape(i, amplitude) for i in range(n_modes)]  # each (F, N, 3)
-    bounds = frame_bounds((x for s in shapes for x in s), np.unique(faces))
-    labels = tuple(f"mode {i + 1} ({100 * pca.explained_variance_ratio[i]:.1f}%)"
-                   for i in range(n_modes))
-    camera, style = _camera_and_style(args, labels)
-    frames = (tuple(s[f] for s in shapes) for f in range(args.frames))
-    info = render_frames(frames, faces, writer, n_frames=args.frames, bounds=bounds,
-                         fps=args.fps, camera=camera, style=style, quiet=args.quiet)
     if not args.quiet:
         print(f"wrote {info.path} ({n_modes} modes, {info.n_frames} frames, +-{args.sigma:g} "
               f"standard deviations)")
@@ -464,8 +470,13 @@ def _raise_terminated(signum, frame):
 
 
 def main(argv: list[str] | None = None) -> int:
+    # Library log records (e.g. matplotlib's font cache) would reach stderr through logging's
+    # last-resort handler: a successful run prints only its result.
+    logging.getLogger().addHandler(logging.NullHandler())
     parser = build_parser()
-    args = parser.parse_args(argv)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        args = parser.parse_args(argv)
     previous = {}
     for sig in (signal.SIGTERM, signal.SIGHUP):
         try:

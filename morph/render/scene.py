@@ -259,6 +259,20 @@ class RenderInfo:
     cameras: tuple = ()
 
 
+def _open(out, fps: float, style: RenderStyle, inputs: Iterable, force: bool):
+    """The writer for ``out`` (a path, or a writer already open), with the checks that need
+    no work: the output type, the frame rate, even sizes for MP4."""
+    if not isinstance(out, str | os.PathLike):
+        return out
+    kind = output_kind(out)
+    if not (isinstance(fps, int | float) and math.isfinite(fps) and fps > 0):
+        raise InvalidInputError(f"`fps` must be a positive finite number, got {fps!r}")
+    w, h = style.size
+    if kind == "mp4" and (w % 2 or h % 2):
+        raise InvalidInputError(f"MP4 needs an even width and height, got {w}x{h}")
+    return open_writer(out, fps, inputs=inputs, force=force)
+
+
 def render_frames(
     frames: Iterable[Sequence[np.ndarray]],
     faces: np.ndarray,
@@ -283,15 +297,7 @@ def render_frames(
     """
     camera, style = camera or Camera(), style or RenderStyle()
     w, h = style.size
-    if isinstance(out, str | os.PathLike):
-        kind = output_kind(out)
-        if not (isinstance(fps, int | float) and math.isfinite(fps) and fps > 0):
-            raise InvalidInputError(f"`fps` must be a positive finite number, got {fps!r}")
-        if kind == "mp4" and (w % 2 or h % 2):
-            raise InvalidInputError(f"MP4 needs an even width and height, got {w}x{h}")
-        writer = open_writer(out, fps, inputs=inputs, force=force)
-    else:
-        writer = out
+    writer = _open(out, fps, style, inputs, force)
     scene = None
     count = 0
     try:
@@ -335,22 +341,21 @@ def render_morph(
     keyframes, e.g. the linear blend) into an animation. The morph's keyframe files are never
     overwritten."""
     style = style or RenderStyle()
+    writer = _open(out, fps, style, morph.source_paths, force)
     try:
         ts = morph.sample_times(n_frames)
+        morphs = [morph] + ([compare] if compare is not None else [])
+        used = np.unique(morph.faces)
+        bounds = frame_bounds((x for m in morphs for x in m.iter_frames(ts, chunk=32)), used)
+        if compare is not None and not style.labels:
+            style = RenderStyle(**{**style.__dict__, "labels": (
+                f"shape space ({morph.method})", f"vertex blend ({compare.method})")})
+        frames = zip(*(m.iter_frames(ts, chunk=16) for m in morphs), strict=True)
+        return render_frames(frames, morph.faces, writer, n_frames=n_frames, bounds=bounds,
+                             fps=fps, camera=camera, style=style, quiet=quiet)
     except BaseException:
-        if not isinstance(out, str | os.PathLike):
-            out.discard()
+        writer.discard()
         raise
-    morphs = [morph] + ([compare] if compare is not None else [])
-    used = np.unique(morph.faces)
-    bounds = frame_bounds((x for m in morphs for x in m.iter_frames(ts, chunk=32)), used)
-    if compare is not None and not style.labels:
-        style = RenderStyle(**{**style.__dict__, "labels": (
-            f"shape space ({morph.method})", f"vertex blend ({compare.method})")})
-    frames = zip(*(m.iter_frames(ts, chunk=16) for m in morphs), strict=True)
-    return render_frames(frames, morph.faces, out, n_frames=n_frames, bounds=bounds, fps=fps,
-                         camera=camera, style=style, quiet=quiet, inputs=morph.source_paths,
-                         force=force)
 
 
 def render_still(

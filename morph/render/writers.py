@@ -9,6 +9,7 @@ with their number), and ends with :meth:`commit` (check the result, move it into
 from __future__ import annotations
 
 import os
+import signal
 import struct
 import subprocess
 import tempfile
@@ -115,8 +116,12 @@ class GifWriter:
         return self.out.commit()
 
     def discard(self) -> None:
-        self.fp.close()
-        self.out.discard()
+        try:
+            self.fp.close()  # may fail again (its buffer cannot be flushed to a full disk)
+        except OSError:
+            pass
+        finally:
+            self.out.discard()
 
 
 class Mp4Writer:
@@ -147,7 +152,11 @@ class Mp4Writer:
         self.log.seek(0)
         lines = [ln.strip() for ln in self.log.read().decode(errors="replace").splitlines()]
         lines = [ln for ln in lines if ln]
-        return lines[-1] if lines else f"exit status {self.proc.returncode}"
+        code = self.proc.returncode
+        if code is not None and code < 0:
+            why = {signal.SIGXFSZ: " (file size limit: is the disk full?)"}.get(-code, "")
+            return f"killed by {signal.Signals(-code).name}{why}"
+        return lines[-1] if lines else f"exit status {code}"
 
     def append(self, rgb: np.ndarray) -> None:
         rgb = np.ascontiguousarray(rgb[..., :3])

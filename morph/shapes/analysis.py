@@ -23,6 +23,7 @@ import numpy as np
 from ..errors import ConvergenceError, InvalidInputError
 from ..manifolds import KendallShapes
 from ..manifolds.kendall import _kabsch_from_cross
+from .keyframes import as_float_array
 
 __all__ = ["shape_distance", "distance_matrix", "align", "Similarity", "frechet_mean",
            "FrechetMean", "tangent_pca", "TangentPCA", "ConvergenceWarning", "DISTANCE_KINDS"]
@@ -39,10 +40,7 @@ def _vertices(shape, name: str) -> np.ndarray:
         shape = shape.vertices
     elif hasattr(shape, "points") and hasattr(shape, "n_cells"):
         shape = shape.points
-    try:
-        x = np.asarray(shape, dtype=float)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"`{name}` is not an array of points or a mesh") from None
+    x = as_float_array(shape, f"`{name}`")
     if x.ndim != 2 or x.shape[1] < 2 or x.shape[0] < 3:
         raise InvalidInputError(f"`{name}` must have shape (k >= 3, dim >= 2), got {x.shape}")
     if not np.all(np.isfinite(x)):
@@ -202,6 +200,10 @@ def frechet_mean(shapes, weights=None, *, tol: float = 1e-10, max_iter: int = 20
     """
     if on_failure not in ("warn", "raise"):
         raise InvalidInputError(f"`on_failure` must be 'warn' or 'raise', got {on_failure!r}")
+    if not (isinstance(tol, int | float) and np.isfinite(tol) and tol > 0):
+        raise InvalidInputError(f"`tol` must be a positive finite number, got {tol!r}")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, int | np.integer) or max_iter < 0:
+        raise InvalidInputError(f"`max_iter` must be a non-negative integer, got {max_iter!r}")
     xs = _stack(shapes)
     n, k, d = xs.shape
     m = _space(k, d, weights)
@@ -302,6 +304,6 @@ def tangent_pca(shapes, n_components: int | None = None, weights=None, *,
     var = lam[:keep] / n
     ratio = lam[:keep] / total if total > 0 else np.zeros(keep)
     centred = xs - m.centroid(xs)[:, None, :]
-    sizes = np.sqrt(m.inner(centred, centred, centred))
+    sizes = m.centroid_size(centred)
     return TangentPCA(fm.mean, comps, var, ratio, scores, m, float(np.exp(np.log(sizes).mean())),
                       m.centroid(xs).mean(axis=0))

@@ -233,12 +233,15 @@ class MeshMorph:
             "the size (relative to the keyframes' range)")
         if self.pose == "interpolate":
             self.centroid_curve = self._curve(self.centroids, Euclidean(3))
-            box_lo, box_hi = self.centroids.min(axis=0), self.centroids.max(axis=0)
-            reach = float(np.linalg.norm(box_hi - box_lo)) + float(self.sizes.max())
+            # In units of the largest size (coordinates may be ~1e200: no squares of them).
+            unit = float(self.sizes.max())
+            box_lo, box_hi = self.centroids.min(axis=0) / unit, self.centroids.max(axis=0) / unit
+            reach = float(np.linalg.norm(box_hi - box_lo)) + 1.0
             _check_excursion(
                 self.centroid_curve,
-                lambda c: np.linalg.norm(np.maximum(c - box_hi, 0) + np.maximum(box_lo - c, 0),
-                                         axis=1) / reach, MAX_EXCURSION,
+                lambda c: np.linalg.norm(np.maximum(c / unit - box_hi, 0)
+                                         + np.maximum(box_lo - c / unit, 0), axis=1) / reach,
+                MAX_EXCURSION,
                 "the position (outside the keyframes' positions, relative to their extent)")
             try:
                 self.orientation_curve = self._curve(self.orientations, SO3())
