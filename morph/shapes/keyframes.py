@@ -119,6 +119,10 @@ def load_keyframes(
         _check_not_degenerate(v, label)
         if f is not None:
             f = _check_faces(f, label)
+            if f.max() >= len(v):
+                bad = int(np.flatnonzero(f.max(axis=1) >= len(v))[0])
+                raise KeyframeError(f"{label}: face {bad} refers to vertex {f[bad].max()}, but "
+                                    f"there are only {len(v)} vertices")
             if ref_faces is None:
                 ref_faces = f
             elif f.shape != ref_faces.shape:
