@@ -23,12 +23,12 @@ def main() -> None:
         pts.append(m.exp(pts[-1], 0.6 * m.to_tangent(pts[-1], step)))
     times = np.cumsum(np.r_[0.0, rng.uniform(0.5, 1.5, 19)])
     ts = np.linspace(times[0], times[-1], 10_000)
-    curve = interpolate(np.array(pts), m, times=times)
+    curve = interpolate(m, np.array(pts), times=times)
     values = rng.uniform(size=10_000)
 
     t_curve = best_time(lambda: curve(ts), repeat=9)
     t_sin = best_time(lambda: np.sin(values), repeat=9, number=20)
-    t_build = best_time(lambda: interpolate(np.array(pts), m, times=times), repeat=5)
+    t_build = best_time(lambda: interpolate(m, np.array(pts), times=times), repeat=5)
     print(f"curve(ts), 10,000 points on S^2, 20 data points: {t_curve * 1e3:8.3f} ms"
           f"  ({t_curve / 1e4 * 1e9:7.1f} ns / point)")
     print(f"np.sin over 10,000 values:                       {t_sin * 1e3:8.3f} ms"

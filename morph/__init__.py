@@ -1,39 +1,48 @@
 """morph: C1 piecewise-Bézier morphs of meshes in Kendall shape space.
 
-The layers, each depending only on those above it in this list:
-:mod:`morph.manifolds` (exp/log/inner/dist/transport per space) → :mod:`morph.bezier` and
-:mod:`morph.spline` (geodesic de Casteljau, C1 composite curves) → shapes → render → cli.
+The layers, each importing only from those before it in this list:
+:mod:`morph.errors` and :mod:`morph.output` (shared by all) → :mod:`morph.manifolds`
+(exp/log/inner/dist/transport per space) → :mod:`morph.curves` (geodesic de Casteljau, C1
+composite curves) → :mod:`morph.mesh` (keyframe I/O, weights, the morphs) →
+:mod:`morph.analysis` (distances, means, modes) → :mod:`morph.render` (scene, writers) →
+:mod:`morph.cli`. :mod:`morph.paper` holds the 2014 paper's examples and figures.
 """
 
-from .bezier import de_casteljau
-from .errors import (
-    ConvergenceError,
-    CutLocusError,
-    InvalidInputError,
-    KeyframeError,
-    MorphError,
-    NotOnManifoldError,
-    SingularShapeError,
-)
-from .manifolds import SO3, Euclidean, KendallShapes, Manifold, Sphere
-from .shapes import (
+from .analysis import (
     ConvergenceWarning,
     FrechetMean,
-    KeyframeSpan,
-    MeshMorph,
     Similarity,
     TangentPCA,
     align,
     distance_matrix,
     frechet_mean,
-    load_keyframes,
-    reference_frames,
     shape_distance,
     tangent_pca,
+)
+from .curves import PiecewiseBezier, acceleration_energy, de_casteljau, interpolate
+from .errors import (
+    ConvergenceError,
+    CutLocusError,
+    EncoderError,
+    InvalidInputError,
+    KeyframeError,
+    MorphError,
+    NotOnManifoldError,
+    SingularShapeError,
+    UnsafeOutputError,
+)
+from .manifolds import SO3, Euclidean, KendallShapes, KeyframeSpan, Manifold, Sphere
+from .mesh import (
+    KeyframeMorph,
+    MeshMorph,
+    VertexBlend,
+    example_keyframes,
+    load_keyframes,
+    morph_between,
     vertex_weights,
+    write_mesh,
     write_sequence,
 )
-from .spline import PiecewiseBezier, acceleration_energy, interpolate
 
 __version__ = "0.1.0"
 
@@ -43,15 +52,19 @@ __all__ = [
     "Sphere",
     "SO3",
     "KendallShapes",
+    "KeyframeSpan",
     "de_casteljau",
     "interpolate",
     "PiecewiseBezier",
     "acceleration_energy",
+    "KeyframeMorph",
     "MeshMorph",
-    "KeyframeSpan",
+    "VertexBlend",
+    "morph_between",
+    "example_keyframes",
     "load_keyframes",
-    "reference_frames",
     "vertex_weights",
+    "write_mesh",
     "write_sequence",
     "shape_distance",
     "distance_matrix",
@@ -69,4 +82,6 @@ __all__ = [
     "SingularShapeError",
     "KeyframeError",
     "ConvergenceError",
+    "UnsafeOutputError",
+    "EncoderError",
 ]

@@ -6,6 +6,7 @@ Every error is one line on stderr and exit code 2, with no traceback and no part
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import logging
 import math
 import os
@@ -18,7 +19,18 @@ import numpy as np
 
 from . import __version__
 from .errors import InvalidInputError, MorphError
-from .shapes.mesh_morph import MAX_FRAMES
+from .mesh import ALL_METHODS, BLENDS, MAX_FRAMES, POSES, WEIGHTS
+from .render import UP_AXES, Camera, RenderStyle
+
+
+def _defaults(cls) -> argparse.Namespace:
+    """A dataclass's field defaults (read without making one: RenderStyle checks its colours
+    with pyvista, which the command line imports only when it renders)."""
+    return argparse.Namespace(**{f.name: f.default for f in dataclasses.fields(cls)})
+
+
+#: The library's defaults, which the command line shows and uses.
+CAMERA, STYLE = _defaults(Camera), _defaults(RenderStyle)
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
@@ -33,7 +45,6 @@ class Terminated(BaseException):
     def __init__(self, signum: int):
         super().__init__(signum)
         self.signum = signum
-ROOT = Path(__file__).resolve().parents[1]
 DEMO_SET = "starfish"
 
 
@@ -44,8 +55,18 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
 
 
-class _Formatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
-    pass
+class _Formatter(argparse.RawDescriptionHelpFormatter):
+    """Shows each option's default once, sizes as WxH, and nothing for unset options."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if (default in (None, False, argparse.SUPPRESS) or "default" in text
+                or not action.option_strings):
+            return text
+        if isinstance(default, tuple) and len(default) == 2:
+            default = f"{default[0]}x{default[1]}"
+        return f"{text} (default: {str(default).replace('%', '%%')})"
 
 
 # -- argument types -----------------------------------------------------------------------------
@@ -125,19 +146,18 @@ def _camera_position(text: str):
 # -- options shared by the commands -------------------------------------------------------------
 def _add_morph_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("morph")
-    g.add_argument("--method", default="optimal",
-                   choices=["optimal", "alpha", "geodesic", "linear", "vertex-spline"],
+    g.add_argument("--method", default=ALL_METHODS[0], choices=ALL_METHODS,
                    help="curve method in shape space, or a vertex-space baseline")
     g.add_argument("--times", type=_times, metavar="T0,T1,...",
                    help="keyframe times (default 0,1,2,...; one more with --closed)")
     g.add_argument("--closed", action="store_true", help="loop back to the first keyframe")
-    g.add_argument("--pose", default="interpolate", choices=["interpolate", "fixed"],
+    g.add_argument("--pose", default=POSES[0], choices=POSES,
                    help="interpolate position/size/orientation, or keep the first keyframe's")
     _add_weights_option(g)
 
 
 def _add_weights_option(group) -> None:
-    group.add_argument("--weights", default="area", choices=["area", "uniform"],
+    group.add_argument("--weights", default=WEIGHTS[0], choices=WEIGHTS,
                        help="vertex weights of the shape metric")
 
 
@@ -149,7 +169,7 @@ def _add_render_options(p: argparse.ArgumentParser) -> None:
                         help="length in seconds (default: 1 s per keyframe interval)")
     length.add_argument("--frames", type=_positive(int, MAX_FRAMES), metavar="N",
                         help="number of frames")
-    g.add_argument("--compare", choices=["linear", "vertex-spline"],
+    g.add_argument("--compare", choices=BLENDS,
                    help="render this vertex baseline side by side with the morph")
     _add_look_options(p)
 
@@ -160,22 +180,24 @@ def _add_output_options(g) -> None:
     _add_force_option(g)
     g.add_argument("--fps", type=_number(float, 0.1, 240.0), default=24.0,
                    help="frames per second")
-    g.add_argument("--size", type=_size, default=(640, 480), metavar="WxH", help="frame size")
+    g.add_argument("--size", type=_size, default=STYLE.size, metavar="WxH", help="frame size")
 
 
 def _add_look_options(p: argparse.ArgumentParser) -> None:
     v = p.add_argument_group("look")
-    v.add_argument("--background", type=_color, default="white", help="background colour")
-    v.add_argument("--color", type=_color, default="#d8a47f", help="mesh colour")
+    v.add_argument("--background", type=_color, default=STYLE.background,
+                   help="background colour")
+    v.add_argument("--color", type=_color, default=STYLE.color, help="mesh colour")
     v.add_argument("--flat", action="store_true", help="flat shading (default: smooth)")
     v.add_argument("--edges", action="store_true", help="draw mesh edges")
-    v.add_argument("--azimuth", type=_number(float, -360, 360), default=30.0,
+    v.add_argument("--azimuth", type=_number(float, -360, 360), default=CAMERA.azimuth,
                    help="camera azimuth, degrees")
-    v.add_argument("--elevation", type=_number(float, -90, 90), default=25.0,
+    v.add_argument("--elevation", type=_number(float, -90, 90), default=CAMERA.elevation,
                    help="camera elevation, degrees")
-    v.add_argument("--zoom", type=_positive(float, 1000.0), default=1.0,
+    v.add_argument("--zoom", type=_positive(float, 1000.0), default=CAMERA.zoom,
                    help="camera zoom (>1: closer)")
-    v.add_argument("--up", default="y", choices=["x", "y", "z"], help="world axis pointing up")
+    v.add_argument("--up", default=CAMERA.up, choices=tuple(UP_AXES),
+                   help="world axis pointing up")
     v.add_argument("--camera-position", type=_camera_position, metavar="EX,EY,EZ,FX,FY,FZ,UX,UY,UZ",
                    help="explicit camera (overrides azimuth/elevation/zoom)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
@@ -188,7 +210,7 @@ def _add_force_option(g) -> None:
 
 
 def _build_morph(args, keyframes=None):
-    from .shapes import MeshMorph
+    from .mesh import morph_between
 
     keyframes = keyframes or args.keyframes
     expected = len(keyframes) + (1 if args.closed else 0)
@@ -196,9 +218,8 @@ def _build_morph(args, keyframes=None):
         raise MorphError(
             f"--times: {len(args.times)} values for {len(keyframes)} keyframes, expected "
             f"{expected}{' (with --closed, one more: the time of return)' if args.closed else ''}")
-    return MeshMorph.from_files(keyframes, times=args.times,
-                                method=args.method, closed=args.closed, weights=args.weights,
-                                pose=args.pose)
+    return morph_between(list(keyframes), times=args.times, method=args.method,
+                         closed=args.closed, weights=args.weights, pose=args.pose)
 
 
 def _n_frames(args, n_keyframes: int) -> int:
@@ -243,10 +264,10 @@ def _animate(args, keyframes=None) -> int:
         morph = _build_morph(args, keyframes)
         compare = None
         if args.compare:
-            from .shapes import MeshMorph
+            from .mesh import VertexBlend
 
-            compare = MeshMorph(list(morph.keyframes), morph.faces, times=morph.times,
-                                method=args.compare, closed=morph.closed)
+            compare = VertexBlend(list(morph.keyframes), morph.faces, times=morph.times,
+                                  method=args.compare, closed=morph.closed)
         info = render_morph(morph, writer, n_frames=n_frames, fps=args.fps,
                             compare=compare, camera=camera, style=style, quiet=args.quiet)
     except BaseException:
@@ -264,8 +285,8 @@ def cmd_animate(args) -> int:
 def cmd_export(args) -> int:
     import shutil
 
+    from .mesh import write_sequence
     from .output import OutputFolder
-    from .shapes import write_sequence
 
     fmt = args.format
     out = OutputFolder(args.output, kind=fmt, pattern=rf"frame-\d{{4,}}\.{fmt}",
@@ -288,7 +309,8 @@ def cmd_export(args) -> int:
 
 
 def cmd_info(args) -> int:
-    from .shapes import distance_matrix, frechet_mean, load_keyframes, vertex_weights
+    from .analysis import distance_matrix, frechet_mean
+    from .mesh import load_keyframes, vertex_weights
 
     vertices, faces = load_keyframes(args.keyframes)
     names = [Path(p).name for p in args.keyframes]
@@ -314,8 +336,9 @@ def cmd_info(args) -> int:
 
 
 def cmd_modes(args) -> int:
+    from .analysis import tangent_pca
+    from .mesh import load_keyframes, vertex_weights
     from .render import frame_bounds, open_writer, render_frames
-    from .shapes import load_keyframes, tangent_pca, vertex_weights
 
     _n_frames(args, 2)  # the size and frame-count bounds of animate
     writer = open_writer(args.output, args.fps, inputs=args.keyframes, force=args.force)
@@ -350,12 +373,13 @@ def cmd_modes(args) -> int:
 
 
 def cmd_demo(args) -> int:
-    folder = ROOT / "meshes" / DEMO_SET
-    keyframes = sorted(folder.glob(f"{DEMO_SET}-*.ply"))
-    if not keyframes:
-        raise MorphError(f"the example meshes are missing from {folder}")
-    out = args.output or ROOT / "renders" / "demo.gif"
-    out.parent.mkdir(parents=True, exist_ok=True)
+    from .mesh import example_keyframes
+
+    keyframes = example_keyframes(DEMO_SET)
+    out = args.output
+    if out is None:  # the default, relative to the current folder
+        out = Path("renders") / "demo.gif"
+        out.parent.mkdir(exist_ok=True)
     ns = argparse.Namespace(
         keyframes=keyframes, output=out, times=None, method="optimal", closed=True,
         pose="interpolate", weights="area", fps=20.0, duration=None, frames=args.frames,
@@ -366,7 +390,7 @@ def cmd_demo(args) -> int:
 
 
 def cmd_figures(args) -> int:
-    from .figures import write_figures
+    from .paper.figures import write_figures
 
     for path in write_figures(args.output, force=args.force):
         print(f"wrote {path}")
@@ -424,7 +448,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_force_option(p)
     p.add_argument("--frames", type=_positive(int, MAX_FRAMES), default=60, metavar="N",
                    help="number of frames")
-    p.add_argument("--format", default="ply", choices=["ply", "obj"], help="mesh file format")
+    p.add_argument("--format", default="ply", choices=("ply", "obj"), help="mesh file format")
     _add_morph_options(p)
 
     p = add("info", cmd_info, "vertex/face counts, connectivity check, pairwise shape distances")
@@ -454,7 +478,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
     p = add("figures", cmd_figures, "reproduce the 2014 paper's examples as pictures")
-    p.add_argument("-o", "--output", type=Path, default=ROOT / "renders" / "figures",
+    p.add_argument("-o", "--output", type=Path, default=Path("renders") / "figures",
                    metavar="DIR", help="output folder")
     _add_force_option(p)
     return parser

@@ -58,7 +58,7 @@ MANIFOLDS = {
     "S2": Sphere(2),
     "S5": Sphere(5),
     "SO3": SO3(),
-    "Kendall2D": KendallShapes(5, dim=2),
+    "Kendall2D": KendallShapes(5, ambient_dim=2),
     "Kendall3D": KendallShapes(6),
     "Kendall3Dw": KendallShapes(7, weights=np.linspace(0.5, 2.0, 7)),
 }

@@ -183,7 +183,7 @@ def test_library_export_does_not_mix_sequences(tmp_path):
 
 
 def test_output_file_equal_to_an_input_is_an_error(tmp_path):
-    from morph.shapes import write_mesh
+    from morph.mesh import write_mesh
 
     keys = write_keyframes(tmp_path)
     before = snapshot(tmp_path)

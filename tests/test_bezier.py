@@ -7,7 +7,7 @@ import pytest
 from _helpers import MANIFOLDS, random_points
 
 from morph import Euclidean, InvalidInputError, Sphere, de_casteljau
-from morph.bezier import bernstein_gram
+from morph.curves import bernstein_gram
 
 
 @pytest.mark.parametrize("degree", [0, 1, 2, 3, 5])

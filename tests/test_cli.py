@@ -138,7 +138,7 @@ def test_interrupt_leaves_no_partial_output(tmp_path, monkeypatch, capsys):
     from morph.render import scene
 
     calls = {"n": 0}
-    original = scene._Scene.render
+    original = scene.Scene.render
 
     def interrupted(self, points):
         calls["n"] += 1
@@ -146,7 +146,7 @@ def test_interrupt_leaves_no_partial_output(tmp_path, monkeypatch, capsys):
             raise KeyboardInterrupt
         return original(self, points)
 
-    monkeypatch.setattr(scene._Scene, "render", interrupted)
+    monkeypatch.setattr(scene.Scene, "render", interrupted)
     for name in ("a.gif", "a.mp4", "frames"):
         calls["n"] = 0
         assert run(["animate", *TUBE, "-o", tmp_path / name, "--frames", 6, *SMALL]) == 130

@@ -6,7 +6,7 @@ import trimesh
 from conftest import bundled_paths, pose_paths, small_tube
 
 from morph import KeyframeError, MeshMorph, load_keyframes
-from morph.shapes import write_mesh
+from morph.mesh import write_mesh
 
 
 @pytest.fixture

@@ -161,7 +161,7 @@ def test_kendall_invariance_and_horizontality(m, seed):
     b = a + 0.6 * rng.normal(size=m.point_shape)
     x, y = m.project(a), m.project(b)
     d, lg = m.dist(x, y), m.log(x, y)
-    r, s, t = _random_similarity(rng, m.d)
+    r, s, t = _random_similarity(rng, m.ambient_dim)
     # similarity of either argument: same distance; Log at x unchanged when y moves
     assert abs(m.dist(x, m.project(s * b @ r + t)) - d) < 1e-12
     assert abs(m.dist(m.project(s * a @ r + t), y) - d) < 1e-12
@@ -185,12 +185,12 @@ def test_kendall_alignment_is_proper_and_mirror_is_not_free():
     # a reflection would give distance 0; a proper rotation cannot for a chiral shape
     assert m.dist(x, mirror) > 1e-3
     assert np.linalg.det(
-        __import__("morph").manifolds.weighted_kabsch(x, mirror, m.weights)[0]) > 0
+        __import__("morph").manifolds.weighted_kabsch(mirror, x, m.weights)[0]) > 0
 
 
 def test_kendall_triangles_in_the_plane_closed_form():
     """Planar triangles: shape space = sphere of radius 1/2, so rho = 1/2 * (angle on S^2)."""
-    m = KendallShapes(3, dim=2)
+    m = KendallShapes(3, ambient_dim=2)
     # equilateral triangle vs. a degenerate-ish isoceles: use the Kendall–Bookstein map
     def to_s2(z):  # z: (3,) complex
         zc = z - z.mean()
@@ -225,7 +225,7 @@ def test_kendall_errors():
 
 def test_kendall_log_cut_locus():
     """Shapes whose cross-covariance Y^T M X has rank 1 have a circle of optimal rotations."""
-    m = KendallShapes(4, dim=3)
+    m = KendallShapes(4, ambient_dim=3)
     x = m.project(np.array([[1, 0, 0], [-1, 0, 0], [0, 2, 0], [0, -2, 0.0]]))
     y = m.project(np.array([[3, 0, 0], [-3, 0, 0], [0, 0, 1], [0, 0, 1.0]]))
     assert np.linalg.matrix_rank(y.T @ x, tol=1e-12) == 1

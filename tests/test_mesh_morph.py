@@ -5,8 +5,15 @@ import pytest
 from conftest import BUNDLED_SETS, bundled_paths, pose_paths, small_tube
 from scipy.spatial.transform import Rotation
 
-from morph import InvalidInputError, KendallShapes, KeyframeError, MeshMorph, reference_frames
-from morph.shapes import load_keyframes
+from morph import (
+    InvalidInputError,
+    KendallShapes,
+    KeyframeError,
+    MeshMorph,
+    VertexBlend,
+    morph_between,
+)
+from morph.mesh import load_keyframes
 
 SHAPE_METHODS = ["optimal", "alpha", "geodesic"]
 ALL_METHODS = SHAPE_METHODS + ["linear", "vertex-spline"]
@@ -52,7 +59,7 @@ def _nonuniform(k, closed):
 def test_keyframes_are_reproduced(keyframe_set, method, closed):
     keys, faces = keyframe_set
     times = _nonuniform(len(keys), closed)
-    m = MeshMorph(keys, faces, times=times, method=method, closed=closed)
+    m = morph_between(keys, faces, times=times, method=method, closed=closed)
     for i, t in enumerate(times):
         assert rel_rms(m.frame(t), keys[i % len(keys)]) <= 1e-9
 
@@ -63,7 +70,7 @@ def test_keyframes_are_reproduced(keyframe_set, method, closed):
 def test_vertex_trajectories_are_c1(keyframe_set, method, closed, timing):
     keys, faces = keyframe_set
     times = _nonuniform(len(keys), closed) if timing == "nonuniform" else None
-    m = MeshMorph(keys, faces, times=times, method=method, closed=closed)
+    m = morph_between(keys, faces, times=times, method=method, closed=closed)
     knots = m.times if closed else m.times[1:-1]
     for t in knots:
         assert velocity_jump(m, t) <= 1e-5, t
@@ -75,16 +82,16 @@ def test_compact_frame_path_equals_expanded(generated, monkeypatch, closed):
     m = MeshMorph(*generated, closed=closed)
     ts = np.linspace(m.times[0], m.times[-1], 11)
     expanded = m.frames(ts)
-    assert m._use_expanded_basis
-    monkeypatch.setattr(MeshMorph, "EXPANDED_BASIS_MAX_BYTES", 0)
-    assert not m._use_expanded_basis
+    assert m.uses_frame_matrix
+    monkeypatch.setattr(MeshMorph, "FRAME_MATRIX_MAX_BYTES", 0)
+    assert not m.uses_frame_matrix
     np.testing.assert_allclose(m.frames(ts), expanded, atol=1e-12)
     np.testing.assert_allclose(m.frames(ts, dtype=np.float32), expanded, atol=1e-5)
-    np.testing.assert_allclose(m.frames(ts), reference_frames(m, ts), atol=1e-12)
+    np.testing.assert_allclose(m.frames(ts), m.reference_frames(ts), atol=1e-12)
 
 
 def test_linear_baseline_is_not_c1(generated):
-    m = MeshMorph(*generated, method="linear")
+    m = VertexBlend(*generated, method="linear")
     assert velocity_jump(m, 1.0) > 1e-2
 
 
@@ -92,9 +99,9 @@ def test_linear_baseline_is_not_c1(generated):
 @pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
 def test_fast_path_equals_reference(keyframe_set, method, closed):
     keys, faces = keyframe_set
-    m = MeshMorph(keys, faces, method=method, closed=closed)
+    m = morph_between(keys, faces, method=method, closed=closed)
     ts = np.linspace(m.times[0], m.times[-1], 23)
-    ref = reference_frames(m, ts)
+    ref = m.reference_frames(ts)
     scale = np.abs(ref).max()
     np.testing.assert_allclose(m.frames(ts), ref, atol=1e-10 * scale, rtol=0)
     lazy = np.stack(list(m.iter_frames(ts, chunk=5)))
@@ -112,8 +119,8 @@ def _similarity(seed):
 def test_similarity_equivariance(generated, method, closed):
     keys, faces = generated
     r, s, b = _similarity(1)
-    m1 = MeshMorph(keys, faces, method=method, closed=closed)
-    m2 = MeshMorph([s * k @ r + b for k in keys], faces, method=method, closed=closed)
+    m1 = morph_between(keys, faces, method=method, closed=closed)
+    m2 = morph_between([s * k @ r + b for k in keys], faces, method=method, closed=closed)
     ts = np.linspace(m1.times[0], m1.times[-1], 17)
     f1, f2 = m1.frames(ts), m2.frames(ts)
     scale = np.abs(f2).max()
@@ -138,7 +145,7 @@ def test_fixed_pose_shapes_ignore_rigid_motions(generated, method):
                                                                    (19, 3)), atol=1e-12)
     z = space.project(f2)
     for zi in z[::6]:
-        r, _ = space.kabsch(space.project(moved[0]), zi)
+        r, _ = space.kabsch(zi, space.project(moved[0]))
         assert Rotation.from_matrix(r).magnitude() < 1.0  # not flipped away from keyframe 0
 
 
@@ -166,7 +173,7 @@ def test_half_turn_keeps_size_while_linear_collapses(generated):
     k1 = Rotation.from_rotvec([np.pi, 0, 0]).apply(keys[1] - keys[1].mean(0)) + [0.5, 0, 0]
     ts = np.linspace(0, 1, 41)
     m = MeshMorph([k0, k1], faces)
-    lin = MeshMorph([k0, k1], faces, method="linear")
+    lin = VertexBlend([k0, k1], faces, method="linear")
     radii = _weighted_rms_radius(np.stack([k0, k1]), m.weights)
     r_morph = _weighted_rms_radius(m.frames(ts), m.weights)
     assert np.all(r_morph >= radii.min() * (1 - 1e-9))
@@ -190,7 +197,7 @@ def test_large_turns_do_not_flip_or_shrink():
     frames = m.frames(m.sample_times(200))
     r = _weighted_rms_radius(frames, m.weights)
     assert r.min() > 0.95 * m.sizes.min() and r.max() < 1.05 * m.sizes.max()
-    lin = MeshMorph.from_files(bundled_paths("starfish"), method="linear")
+    lin = VertexBlend.from_files(bundled_paths("starfish"), method="linear")
     assert _weighted_rms_radius(lin.frames(m.sample_times(200)), m.weights).min() < 0.9 * r.min()
 
 

@@ -34,7 +34,7 @@ def _data(name, npts, seed=0):
 def test_interpolates_data_and_stays_on_manifold(name, method, closed, timing):
     m, p = _data(name, 6)
     t = TIMES[timing](7 if closed else 6)
-    c = interpolate(p, m, times=t, method=method, closed=closed)
+    c = interpolate(m, p, times=t, method=method, closed=closed)
     assert len(c.segments) == len(t) - 1
     for i, ti in enumerate(t):
         assert m.dist(c(ti), p[i % len(p)]) < 1e-10
@@ -52,7 +52,7 @@ def test_interpolates_data_and_stays_on_manifold(name, method, closed, timing):
 def test_c1_at_every_junction(name, method, closed, timing):
     m, p = _data(name, 5, seed=1)
     t = TIMES[timing](6 if closed else 5)
-    c = interpolate(p, m, times=t, method=method, closed=closed)
+    c = interpolate(m, p, times=t, method=method, closed=closed)
     knots = t if closed else t[1:-1]
     for tk in knots:
         assert relative_jump(c, tk) <= 1e-6, (tk, relative_jump(c, tk))
@@ -60,7 +60,7 @@ def test_c1_at_every_junction(name, method, closed, timing):
 
 def test_geodesic_method_is_only_c0():
     m, p = _data("S2", 5, seed=2)
-    c = interpolate(p, m, method="geodesic")
+    c = interpolate(m, p, method="geodesic")
     assert max(relative_jump(c, tk) for tk in (1.0, 2.0, 3.0)) > 1e-2
 
 
@@ -70,7 +70,7 @@ def test_optimal_is_the_natural_cubic_spline(timing, dim):
     rng = np.random.default_rng(dim)
     p = rng.normal(size=(8, dim))
     t = TIMES[timing](8)
-    c = interpolate(p, Euclidean(dim), times=t)
+    c = interpolate(Euclidean(dim), p, times=t)
     ts = np.linspace(t[0], t[-1], 999)
     np.testing.assert_allclose(c(ts), CubicSpline(t, p, bc_type="natural")(ts), atol=1e-10)
 
@@ -80,7 +80,7 @@ def test_optimal_closed_is_the_periodic_cubic_spline(timing):
     rng = np.random.default_rng(5)
     p = rng.normal(size=(6, 2))
     t = TIMES[timing](7)
-    c = interpolate(p, Euclidean(2), times=t, closed=True)
+    c = interpolate(Euclidean(2), p, times=t, closed=True)
     ts = np.linspace(t[0], t[-1], 999)
     ref = CubicSpline(t, np.vstack([p, p[:1]]), bc_type="periodic")
     np.testing.assert_allclose(c(ts), ref(ts), atol=1e-10)
@@ -91,7 +91,7 @@ def test_optimal_closed_is_the_periodic_cubic_spline(timing):
 def test_manint_data_matches_cubic_spline():
     """The R^2 data of Gousenbourger's toolbox (NOTES section 2)."""
     p = np.array([[0, 0], [1, 0], [1, 1], [2, 1], [2, 2], [3, 2.0]])
-    c = interpolate(p, Euclidean(2))
+    c = interpolate(Euclidean(2), p)
     ts = np.linspace(0, 5, 301)
     np.testing.assert_allclose(c(ts), CubicSpline(np.arange(6), p, bc_type="natural")(ts),
                                atol=1e-12)
@@ -132,7 +132,7 @@ def _alpha_curve(p, times, alpha, v, closed=False):
         else:
             segs.append(np.stack([p[i], p[i] + h[i] / 3 * wi, p[j] - h[i] / 3 * wj, p[j]]))
     from morph import PiecewiseBezier
-    return PiecewiseBezier(Euclidean(p.shape[1]), times, segs, closed)
+    return PiecewiseBezier(Euclidean(p.shape[1]), times, segs, closed=closed)
 
 
 @pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
@@ -141,7 +141,7 @@ def test_alpha_minimises_the_exact_energy(closed, timing):
     rng = np.random.default_rng(11)
     p = rng.normal(size=(6, 2))
     t = TIMES[timing](7 if closed else 6)
-    c = interpolate(p, Euclidean(2), times=t, method="alpha", closed=closed)
+    c = interpolate(Euclidean(2), p, times=t, method="alpha", closed=closed)
     ref = _alpha_curve(p, t, c.alpha, c.directions, closed)
     ts = np.linspace(t[0], t[-1], 200)
     np.testing.assert_allclose(c(ts), ref(ts), atol=1e-12)
@@ -169,7 +169,7 @@ def test_alpha_accepts_user_directions():
     rng = np.random.default_rng(12)
     p = rng.normal(size=(5, 2))
     v = rng.normal(size=(5, 2))
-    c = interpolate(p, Euclidean(2), method="alpha", directions=v)
+    c = interpolate(Euclidean(2), p, method="alpha", directions=v)
     np.testing.assert_allclose(c.directions, v)
     # the velocity at each inner knot is alpha_i v_i: parallel to v_i
     for i in (1, 2, 3):
@@ -182,20 +182,20 @@ def test_optimal_energy_is_lowest_in_the_plane():
     rng = np.random.default_rng(13)
     p = rng.normal(size=(7, 2))
     t = TIMES["nonuniform"](7)
-    e = {m: _exact_energy(interpolate(p, Euclidean(2), times=t, method=m))
+    e = {m: _exact_energy(interpolate(Euclidean(2), p, times=t, method=m))
          for m in ("optimal", "alpha")}
     assert e["optimal"] <= e["alpha"]
     # and acceleration_energy estimates the exact integral
-    c = interpolate(p, Euclidean(2), times=t)
+    c = interpolate(Euclidean(2), p, times=t)
     assert abs(acceleration_energy(c, 4000) - e["optimal"]) < 1e-3 * e["optimal"]
 
 
 @pytest.mark.parametrize("name", ["S2", "SO3", "shapes"])
 def test_energy_ranking_on_paper_examples(name):
-    from morph.examples import paper_examples
+    from morph.paper import paper_examples
 
     m, p = paper_examples()[name]
-    e = {meth: acceleration_energy(interpolate(p, m, method=meth)) for meth in
+    e = {meth: acceleration_energy(interpolate(m, p, method=meth)) for meth in
          ("optimal", "alpha", "geodesic")}
     assert e["optimal"] <= e["alpha"] < e["geodesic"], e
 
@@ -204,7 +204,7 @@ def test_energy_ranking_on_paper_examples(name):
 @pytest.mark.parametrize("method", ["optimal", "alpha", "geodesic"])
 def test_two_points_give_the_geodesic(name, method):
     m, p = _data(name, 2, seed=3)
-    c = interpolate(p, m, times=[1.0, 3.0], method=method)
+    c = interpolate(m, p, times=[1.0, 3.0], method=method)
     ts = np.linspace(1, 3, 9)
     d = m.dist(p[0], p[1])
     np.testing.assert_allclose(m.dist(c(ts), p[0]), (ts - 1) / 2 * d, atol=1e-12)
@@ -213,7 +213,7 @@ def test_two_points_give_the_geodesic(name, method):
 
 def test_scalar_and_array_evaluation():
     m, p = _data("S2", 4)
-    c = interpolate(p, m)
+    c = interpolate(m, p)
     assert c(1.5).shape == (3,)
     assert c(np.array([1.5])).shape == (1, 3)
     assert c(np.linspace(0, 3, 10)).shape == (10, 3)
@@ -223,32 +223,32 @@ def test_scalar_and_array_evaluation():
 def test_bad_input_errors():
     m, p = _data("S2", 4)
     with pytest.raises(InvalidInputError, match="at least 2"):
-        interpolate(p[:1], m)
+        interpolate(m, p[:1])
     with pytest.raises(InvalidInputError, match="strictly increasing"):
-        interpolate(p, m, times=[0, 1, 1, 2])
+        interpolate(m, p, times=[0, 1, 1, 2])
     with pytest.raises(InvalidInputError, match="4 entries"):
-        interpolate(p, m, times=[0, 1, 2])
+        interpolate(m, p, times=[0, 1, 2])
     with pytest.raises(InvalidInputError, match="5 entries"):
-        interpolate(p, m, times=[0, 1, 2, 3], closed=True)
+        interpolate(m, p, times=[0, 1, 2, 3], closed=True)
     with pytest.raises(InvalidInputError, match="NaN"):
-        interpolate(np.vstack([p, [[np.nan, 0, 1]]]), m)
+        interpolate(m, np.vstack([p, [[np.nan, 0, 1]]]))
     with pytest.raises(InvalidInputError, match="NaN"):
-        interpolate(p, m, times=[0, 1, np.nan, 3])
+        interpolate(m, p, times=[0, 1, np.nan, 3])
     with pytest.raises(InvalidInputError, match="trailing shape"):
-        interpolate(p[:, :2], m)
+        interpolate(m, p[:, :2])
     with pytest.raises(NotOnManifoldError):
-        interpolate(2 * p, m)
+        interpolate(m, 2 * p)
     with pytest.raises(InvalidInputError, match="method"):
-        interpolate(p, m, method="spline")
+        interpolate(m, p, method="spline")
     with pytest.raises(InvalidInputError, match=r"\[0, 3\]"):
-        interpolate(p, m)(3.5)
+        interpolate(m, p)(3.5)
     with pytest.raises(InvalidInputError, match="directions"):
-        interpolate(p, m, directions=p)
+        interpolate(m, p, directions=p)
 
 
 def test_float32_data():
     m, p = _data("S2", 5)
-    c32 = interpolate(p.astype(np.float32) / np.linalg.norm(p.astype(np.float32), axis=1,
-                                                             keepdims=True), m)
-    c64 = interpolate(p, m)
+    c32 = interpolate(m, p.astype(np.float32) / np.linalg.norm(p.astype(np.float32), axis=1,
+                                                             keepdims=True))
+    c64 = interpolate(m, p)
     np.testing.assert_allclose(c32(np.linspace(0, 4, 20)), c64(np.linspace(0, 4, 20)), atol=1e-5)

@@ -1,12 +1,15 @@
 """Manifolds: small objects with exp, log, inner, dist, geodesic and transport.
 
-One module per space; every method broadcasts over leading (batch) axes.
+One module per space; every method broadcasts over leading (batch) axes. :class:`KeyframeSpan`
+is Kendall's shape space restricted to the span of a few keyframes (the mesh morph's fast path).
 """
 
-from ._base import Manifold
+from .base import Manifold
 from .euclidean import Euclidean
-from .kendall import KendallShapes, weighted_kabsch
+from .kendall import KendallShapes, kabsch_from_cross, weighted_kabsch
 from .so3 import SO3
+from .span import KeyframeSpan
 from .sphere import Sphere
 
-__all__ = ["Manifold", "Euclidean", "Sphere", "SO3", "KendallShapes", "weighted_kabsch"]
+__all__ = ["Manifold", "Euclidean", "Sphere", "SO3", "KendallShapes", "KeyframeSpan",
+           "weighted_kabsch", "kabsch_from_cross"]

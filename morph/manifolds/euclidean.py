@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
-from ._base import Manifold
+from .base import Manifold
 
 __all__ = ["Euclidean"]
 

@@ -5,28 +5,29 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import CutLocusError, InvalidInputError, NotOnManifoldError, SingularShapeError
-from ._base import Manifold, _sinc
+from .base import Manifold, sinc
 
-__all__ = ["KendallShapes", "weighted_kabsch"]
+__all__ = ["KendallShapes", "weighted_kabsch", "kabsch_from_cross"]
 
 #: Relative size of the second singular value below which a configuration counts as collinear.
 SINGULAR_TOL = 1e-10
 #: Relative gap s_{d-1} + sign s_d below which the optimal rotation is not unique.
-CUT_LOCUS_TOL = 1e-10
+NON_UNIQUE_ROTATION_TOL = 1e-10
 #: Tolerance of `check_point` on the centroid and on ||X||_M - 1.
 POINT_TOL = 1e-8
 
 
-def weighted_kabsch(x: np.ndarray, y: np.ndarray, w: np.ndarray):
-    r"""Proper rotation R that best turns y onto x in the weighted norm (never a reflection).
+def weighted_kabsch(a: np.ndarray, b: np.ndarray, w: np.ndarray):
+    r"""Proper rotation R that best turns a onto b in the weighted norm (never a reflection).
 
-    With :math:`C = Y^\top \operatorname{diag}(w) X = U S V^\top`,
+    With :math:`C = A^\top \operatorname{diag}(w) B = U S V^\top`,
     :math:`D = \operatorname{diag}(1, \dots, 1, \operatorname{sign}\det(U V^\top))` and
-    :math:`R = U D V^\top`, ``y @ R`` minimises :math:`\|X - Y R\|_w` over SO(dim).
+    :math:`R = U D V^\top`, ``a @ R`` minimises :math:`\|A R - B\|_w` over SO(dim).
+    Everywhere in morph the first argument is moved onto the second.
 
     Parameters
     ----------
-    x, y : ndarray, shape (..., k, dim)
+    a, b : ndarray, shape (..., k, dim)
     w : ndarray, shape (k,)
 
     Returns
@@ -34,12 +35,15 @@ def weighted_kabsch(x: np.ndarray, y: np.ndarray, w: np.ndarray):
     r : ndarray, shape (..., dim, dim)
     s : ndarray, shape (..., dim)
         Singular values of C, the last one signed by det(U V^T): ``s.sum(-1)`` is
-        :math:`\max_R \operatorname{tr}((YR)^\top W X)`.
+        :math:`\max_R \operatorname{tr}((AR)^\top W B)`.
     """
-    return _kabsch_from_cross(np.einsum("...ki,k,...kj->...ij", y, w, x))
+    return kabsch_from_cross(np.einsum("...ki,k,...kj->...ij", a, w, b))
 
 
-def _kabsch_from_cross(c: np.ndarray):
+def kabsch_from_cross(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r"""The optimal proper rotation R = U D V^T and the signed singular values, from the
+    cross-covariance :math:`C = A^\top W B` (shape (..., dim, dim)): see :func:`weighted_kabsch`.
+    """
     u, s, vt = np.linalg.svd(c)
     sign = np.sign(np.linalg.det(u @ vt))
     sign = np.where(sign == 0, 1.0, sign)
@@ -51,9 +55,9 @@ def _kabsch_from_cross(c: np.ndarray):
 
 
 class KendallShapes(Manifold):
-    r"""Kendall's shape space of k points in R^dim, with optional point weights.
+    r"""Kendall's shape space of k points in R^m, with optional point weights.
 
-    Points are **pre-shapes**: (k, dim) arrays, centred (weighted centroid 0) and of unit weighted
+    Points are **pre-shapes**: (k, m) arrays, centred (weighted centroid 0) and of unit weighted
     norm, :math:`\langle X, Y\rangle_M = \operatorname{tr}(X^\top \operatorname{diag}(w) Y)`. Two
     pre-shapes that differ by a rotation are the same shape. ``log`` and ``dist`` first turn y
     onto x by the optimal proper rotation (:func:`weighted_kabsch`), then use the pre-shape sphere:
@@ -66,45 +70,55 @@ class KendallShapes(Manifold):
 
     The Log is horizontal: centred, orthogonal to X and with :math:`X^\top M V` symmetric.
     ``exp`` is the pre-shape sphere's; given a horizontal vector it traces a shape-space geodesic.
-    Tangent vectors are (k, dim) arrays; ``to_tangent`` projects any array onto the horizontal
+    Tangent vectors are (k, m) arrays; ``to_tangent`` projects any array onto the horizontal
     space. Configurations of rank <= 1 (all points equal or collinear) form the singular set:
     ``project`` raises :class:`~morph.errors.SingularShapeError` on them; ``log`` raises
     :class:`~morph.errors.CutLocusError` where the optimal rotation is not unique.
 
     Parameters
     ----------
-    k : int
-        Number of points (landmarks, mesh vertices), at least 3.
-    dim : int, default: 3
-        Dimension of the ambient space (2 or more).
+    n_points : int
+        Number k of points (landmarks, mesh vertices), at least 3.
+    ambient_dim : int, default: 3
+        Dimension m of the space the points live in (2 or more).
     weights : array_like, shape (k,), optional
         Positive point weights (e.g. lumped vertex areas); default all ones (classical Kendall).
+
+    Attributes
+    ----------
+    n_points, ambient_dim : int
+    dim : int
+        Dimension of the shape space, k m - m - 1 - m (m - 1) / 2 (e.g. 3k - 7 for m = 3).
+    weights : ndarray, shape (k,)
 
     References
     ----------
     D. G. Kendall, D. Barden, T. K. Carne, H. Le, *Shape and Shape Theory*, Wiley, 1999.
     """
 
-    def __init__(self, k: int, dim: int = 3, weights=None):
-        if int(k) < 3 or int(dim) < 2:
-            raise InvalidInputError(f"KendallShapes needs k >= 3 and dim >= 2, got {k}, {dim}")
-        self.k, self.d = int(k), int(dim)
+    def __init__(self, n_points: int, ambient_dim: int = 3, weights=None):
+        if int(n_points) < 3 or int(ambient_dim) < 2:
+            raise InvalidInputError(f"KendallShapes needs n_points >= 3 and ambient_dim >= 2, got "
+                                    f"{n_points}, {ambient_dim}")
+        self.n_points, self.ambient_dim = int(n_points), int(ambient_dim)
         if weights is None:
-            w = np.ones(self.k)
+            w = np.ones(self.n_points)
         else:
             w = np.asarray(weights, dtype=float).reshape(-1)
-            if w.shape != (self.k,):
-                raise InvalidInputError(f"`weights` must have shape ({self.k},), got {w.shape}")
+            if w.shape != (self.n_points,):
+                raise InvalidInputError(
+                    f"`weights` must have shape ({self.n_points},), got {w.shape}")
             if not np.all(np.isfinite(w)) or np.any(w <= 0):
                 raise InvalidInputError("`weights` must be finite and positive")
         self.weights = w
-        self.point_shape = (self.k, self.d)
-        self.tangent_shape = (self.k, self.d)
-        self.dim = self.d * self.k - self.d - 1 - self.d * (self.d - 1) // 2
+        self.point_shape = (self.n_points, self.ambient_dim)
+        self.tangent_shape = (self.n_points, self.ambient_dim)
+        m = self.ambient_dim
+        self.dim = m * self.n_points - m - 1 - m * (m - 1) // 2
 
     def __repr__(self) -> str:
         extra = "" if np.all(self.weights == 1.0) else ", weights=..."
-        return f"KendallShapes({self.k}, dim={self.d}{extra})"
+        return f"KendallShapes({self.n_points}, ambient_dim={self.ambient_dim}{extra})"
 
     # -- pre-shapes --------------------------------------------------------------------------
     def centroid(self, x: np.ndarray) -> np.ndarray:
@@ -115,17 +129,17 @@ class KendallShapes(Manifold):
         return np.einsum("k,...kd,...kd->...", self.weights, u, v)
 
     def cross(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """The dim×dim matrices :math:`A^\top M B`, shape (..., dim, dim).
+        r"""The dim×dim matrices :math:`A^\top M B`, shape (..., dim, dim).
 
         With ``inner`` and ``centroid``, the only place the weights enter: a subclass that
-        represents points differently (e.g. :class:`morph.shapes.KeyframeSpan`) overrides these.
+        represents points differently (e.g. :class:`morph.manifolds.KeyframeSpan`) overrides these.
         """
         return np.einsum("...ki,k,...kj->...ij", a, self.weights, b)
 
-    def kabsch(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Optimal proper rotation of y onto x and the signed singular values
-        (see :func:`weighted_kabsch`)."""
-        return _kabsch_from_cross(self.cross(y, x))
+    def kabsch(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Optimal proper rotation of a onto b (``a @ r`` is closest to b) and the signed
+        singular values (see :func:`weighted_kabsch`)."""
+        return kabsch_from_cross(self.cross(a, b))
 
     def project(self, x: np.ndarray) -> np.ndarray:
         """Pre-shape of a configuration: centred by the weighted centroid, unit weighted norm.
@@ -155,23 +169,24 @@ class KendallShapes(Manifold):
         safe = np.where(scale > 0, scale, 1.0)[..., None, None]
         return scale * np.sqrt(self.inner(xc / safe, xc / safe, xc / safe))
 
-    def align(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """y turned by the proper rotation that brings it closest to x."""
-        r, _ = self.kabsch(x, y)
-        return np.asarray(y, dtype=float) @ r
+    def align(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """a turned by the proper rotation that brings it closest to b (a moved onto b, as in
+        :func:`morph.align`)."""
+        r, _ = self.kabsch(a, b)
+        return np.asarray(a, dtype=float) @ r
 
     # -- Riemannian operations ---------------------------------------------------------------
     def exp(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         v = np.asarray(v, dtype=float)
         theta = self.norm(x, v)[..., None, None]
-        y = np.cos(theta) * x + _sinc(theta) * v
+        y = np.cos(theta) * x + sinc(theta) * v
         return y / self.norm(y, y)[..., None, None]
 
     def log(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
-        r, s = self.kabsch(x, y)
-        if np.any(s[..., -2] + s[..., -1] <= CUT_LOCUS_TOL * s[..., 0]):
+        r, s = self.kabsch(y, x)
+        if np.any(s[..., -2] + s[..., -1] <= NON_UNIQUE_ROTATION_TOL * s[..., 0]):
             raise CutLocusError(
                 "KendallShapes.log: the optimal rotation between the shapes is not unique"
             )
@@ -184,7 +199,7 @@ class KendallShapes(Manifold):
 
     def dist(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
-        ys = self.align(x, y)
+        ys = self.align(y, x)
         return 2.0 * np.arctan2(self.norm(x, x - ys), self.norm(x, x + ys))
 
     def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -195,7 +210,7 @@ class KendallShapes(Manifold):
         """
         x = np.asarray(x, dtype=float)
         v = np.asarray(v, dtype=float)
-        r, _ = self.kabsch(x, y)
+        r, _ = self.kabsch(y, x)
         ys = np.asarray(y, dtype=float) @ r
         c = 1.0 + self.inner(x, x, ys)
         u = v - (self.inner(x, ys, v) / c)[..., None, None] * (x + ys)

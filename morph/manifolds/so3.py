@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import CutLocusError, NotOnManifoldError
-from ._base import Manifold, _sinc
+from .base import Manifold, sinc
 
 __all__ = ["SO3", "hat", "rotvec_to_matrix", "matrix_to_rotvec"]
 
 #: Rotations whose relative angle is closer than this to pi have no unique Log.
-CUT_LOCUS_TOL = 1e-9
+HALF_TURN_TOL = 1e-9
 #: Tolerance on ||R^T R - I|| for a matrix to be accepted by `check_point`.
 POINT_TOL = 1e-8
 
@@ -31,7 +31,7 @@ def rotvec_to_matrix(w: np.ndarray) -> np.ndarray:
     w = np.asarray(w, dtype=float)
     theta = np.linalg.norm(w, axis=-1)[..., None, None]
     k = hat(w)
-    return np.eye(3) + _sinc(theta) * k + 0.5 * _sinc(theta / 2.0) ** 2 * (k @ k)
+    return np.eye(3) + sinc(theta) * k + 0.5 * sinc(theta / 2.0) ** 2 * (k @ k)
 
 
 def _matrix_to_quat(r: np.ndarray) -> np.ndarray:
@@ -103,7 +103,7 @@ class SO3(Manifold):
     def log(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         w = matrix_to_rotvec(np.swapaxes(x, -1, -2) @ np.asarray(y, dtype=float))
-        if np.any(np.pi - np.linalg.norm(w, axis=-1) < CUT_LOCUS_TOL):
+        if np.any(np.pi - np.linalg.norm(w, axis=-1) < HALF_TURN_TOL):
             raise CutLocusError("SO3.log: the rotations differ by a half-turn, Log is not defined")
         return w
 

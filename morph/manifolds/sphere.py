@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import CutLocusError, InvalidInputError, NotOnManifoldError
-from ._base import Manifold, _sinc
+from .base import Manifold, sinc
 
 __all__ = ["Sphere"]
 
 #: Points closer than this (in angle) to being antipodal have no unique Log.
-CUT_LOCUS_TOL = 1e-9
+ANTIPODAL_TOL = 1e-9
 #: Tolerance on ||x|| - 1 for a point to be accepted by `check_point`.
 POINT_TOL = 1e-8
 
@@ -54,7 +54,7 @@ class Sphere(Manifold):
         x = np.asarray(x, dtype=float)
         v = np.asarray(v, dtype=float)
         theta = np.linalg.norm(v, axis=-1, keepdims=True)
-        y = np.cos(theta) * x + _sinc(theta) * v
+        y = np.cos(theta) * x + sinc(theta) * v
         # Renormalise: keeps long chains of exp/log on the sphere to machine precision.
         return y / np.linalg.norm(y, axis=-1, keepdims=True)
 
@@ -65,7 +65,7 @@ class Sphere(Manifold):
         w = y - c * x
         nw = np.linalg.norm(w, axis=-1, keepdims=True)
         theta = np.arctan2(nw, c)
-        if np.any(np.pi - theta < CUT_LOCUS_TOL):
+        if np.any(np.pi - theta < ANTIPODAL_TOL):
             raise CutLocusError("Sphere.log: the points are antipodal, Log is not defined")
         factor = np.divide(theta, nw, out=np.ones_like(nw), where=nw > 0)
         return factor * w
@@ -76,11 +76,11 @@ class Sphere(Manifold):
         x = np.asarray(x, dtype=float)
         y = np.asarray(y, dtype=float)
         theta = self.dist(x, y)[..., None]
-        if np.any(np.pi - theta < CUT_LOCUS_TOL):
+        if np.any(np.pi - theta < ANTIPODAL_TOL):
             raise CutLocusError("Sphere.geodesic: the points are antipodal")
         t = self._times_to_point(t)
-        st = _sinc(theta)
-        g = (1 - t) * (_sinc((1 - t) * theta) / st) * x + t * (_sinc(t * theta) / st) * y
+        st = sinc(theta)
+        g = (1 - t) * (sinc((1 - t) * theta) / st) * x + t * (sinc(t * theta) / st) * y
         return g / np.sqrt(_dot(g, g))[..., None]
 
     def dist(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -96,7 +96,7 @@ class Sphere(Manifold):
         y = np.asarray(y, dtype=float)
         v = np.asarray(v, dtype=float)
         c = 1.0 + _dot(x, y)
-        if np.any(c < CUT_LOCUS_TOL**2):
+        if np.any(c < ANTIPODAL_TOL**2):
             raise CutLocusError("Sphere.transport: the points are antipodal")
         return v - (_dot(y, v) / c)[..., None] * (x + y)
 

@@ -25,7 +25,7 @@ from .writers import Mp4Writer, open_writer, output_kind
 # Without a display VTK would first try X and warn; go straight to EGL (Mesa, on the CPU).
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
-__all__ = ["Camera", "RenderStyle", "RenderInfo", "render_frames", "render_morph",
+__all__ = ["UP_AXES", "Camera", "RenderStyle", "RenderInfo", "render_frames", "render_morph",
            "render_still", "frame_bounds", "check_color"]
 
 UP_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
@@ -42,7 +42,7 @@ class Camera:
     """
 
     azimuth: float = 30.0
-    elevation: float = 20.0
+    elevation: float = 25.0
     zoom: float = 1.0
     up: str = "y"
     position: tuple | None = None
@@ -184,7 +184,7 @@ def _vertex_normals(points: np.ndarray, faces: np.ndarray, incidence) -> np.ndar
     return n / np.where(norm > 0, norm, 1.0)
 
 
-class _Scene:
+class Scene:
     """A pyvista plotter with one mesh per panel, a fixed camera, updated frame by frame."""
 
     def __init__(self, faces: np.ndarray, n_vertices: int, panels: int, bounds: np.ndarray,
@@ -307,7 +307,7 @@ def render_frames(
         first = next(frames, None)
         if first is None:
             raise InvalidInputError("no frames to render")
-        scene = _Scene(faces, len(first[0]), len(first), bounds, camera, style)
+        scene = Scene(faces, len(first[0]), len(first), bounds, camera, style)
         cameras = tuple(scene.cameras())
         progress = _Progress(n_frames, quiet)
         for pts in itertools.chain([first], frames):
@@ -372,7 +372,7 @@ def render_still(
     vertices = np.asarray(vertices, dtype=float)
     faces = np.asarray(faces)
     bounds = frame_bounds([vertices], np.unique(faces)) if bounds is None else np.asarray(bounds)
-    scene = _Scene(np.asarray(faces), len(vertices), 1, bounds, camera or Camera(), style)
+    scene = Scene(np.asarray(faces), len(vertices), 1, bounds, camera or Camera(), style)
     try:
         img = scene.render([vertices])[..., :3]
     finally:

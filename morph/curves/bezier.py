@@ -4,20 +4,20 @@ A Bézier curve of degree d with control points b_0..b_d is, in R^n, the repeate
 interpolation b_j^(r)(s) = (1 - s) b_j^(r-1) + s b_{j+1}^(r-1). On a manifold the linear
 interpolation becomes the geodesic step ``geodesic(b_j, b_{j+1}, s)`` (Park & Ravani 1995; Popiel
 & Noakes 2007). Its end velocities are d Log_{b_0} b_1 at s = 0 and -d Log_{b_d} b_{d-1} at s = 1,
-which is what the C1 conditions of :mod:`morph.spline` are built on.
+which is what the C1 conditions of :mod:`morph.curves.interpolate` are built on.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .errors import InvalidInputError
-from .manifolds import Manifold
+from ..errors import InvalidInputError
+from ..manifolds import Manifold
 
-__all__ = ["de_casteljau", "bernstein_gram"]
+__all__ = ["de_casteljau", "de_casteljau_batch", "bernstein_gram"]
 
 
-def _de_casteljau_batch(manifold: Manifold, b: np.ndarray, s: np.ndarray) -> np.ndarray:
+def de_casteljau_batch(manifold: Manifold, b: np.ndarray, s: np.ndarray) -> np.ndarray:
     """de Casteljau on m curves at once.
 
     Parameters
@@ -68,7 +68,7 @@ def de_casteljau(manifold: Manifold, control_points, s):
     if s_arr.ndim > 1 or not np.all(np.isfinite(s_arr)):
         raise InvalidInputError("`s` must be a finite float or 1-D array of floats")
     flat = np.atleast_1d(s_arr)
-    out = _de_casteljau_batch(manifold, np.broadcast_to(b, (flat.size,) + b.shape), flat)
+    out = de_casteljau_batch(manifold, np.broadcast_to(b, (flat.size,) + b.shape), flat)
     return out[0] if s_arr.ndim == 0 else out
 
 

@@ -15,10 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import render as _render  # noqa: F401 - sets the EGL window before pyvista is imported
-from .examples import paper_examples
-from .output import OutputFolder
-from .spline import acceleration_energy, interpolate
+from .. import render  # noqa: F401 - sets the EGL window before pyvista is imported
+from ..curves import acceleration_energy, interpolate
+from ..output import OutputFolder
+from .data import paper_examples
 
 __all__ = ["write_figures"]
 
@@ -44,7 +44,7 @@ def _plotter(size=(800, 600)):
 
 def figure_r2(path: Path) -> Path:
     m, p = paper_examples()["R2"]
-    curve = interpolate(p, m)
+    curve = interpolate(m, p)
     pl = _plotter()
     pl.add_mesh(_polyline(curve(np.linspace(0, len(p) - 1, 400))), color=COLORS["optimal"],
                 line_width=4, label="C1 curve (optimal)")
@@ -73,7 +73,7 @@ def figure_sphere(path: Path) -> Path:
                 smooth_shading=True, specular=0.2)
     ts = np.linspace(0, len(p) - 1, 600)
     for method in ("geodesic", "alpha", "optimal"):
-        curve = interpolate(p, m, method=method)
+        curve = interpolate(m, p, method=method)
         e = acceleration_energy(curve)
         pl.add_mesh(_polyline(curve(ts) * 1.004).tube(radius=0.012), color=COLORS[method],
                     smooth_shading=True, label=f"{method}: energy {e:.1f}")
@@ -93,10 +93,10 @@ def figure_sphere(path: Path) -> Path:
 def figure_so3(path: Path, n_frames: int = 40) -> Path:
     import pyvista as pv
 
-    from .render import GifWriter
+    from ..render import GifWriter
 
     m, rots = paper_examples()["SO3"]
-    curve = interpolate(rots, m)
+    curve = interpolate(m, rots)
     body = pv.Box(bounds=(-1, 1, -0.5, 0.5, -0.15, 0.15)).triangulate()
     nose = pv.Cone(center=(1.25, 0, 0), direction=(1, 0, 0), height=0.5, radius=0.25).triangulate()
     base_body, base_nose = np.array(body.points), np.array(nose.points)
@@ -128,12 +128,12 @@ def figure_so3(path: Path, n_frames: int = 40) -> Path:
 
 def figure_shapes(path: Path, n_between: int = 2) -> Path:
     m, shapes = paper_examples()["shapes"]
-    curve = interpolate(shapes, m)
+    curve = interpolate(m, shapes)
     ts = np.linspace(0, len(shapes) - 1, (len(shapes) - 1) * (n_between + 1) + 1)
     z = curve(ts)
     # Turn every frame onto the previous one, so the strip shows shape, not rotation.
     for i in range(1, len(z)):
-        z[i] = m.align(z[i - 1], z[i])
+        z[i] = m.align(z[i], z[i - 1])
     size = (1400, 240)
     pl = _plotter(size)
     step = 1.3 * np.ptp(z[..., 0], axis=1).max()

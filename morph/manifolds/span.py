@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError, NotOnManifoldError
-from ..manifolds import KendallShapes
+from .kendall import KendallShapes
 
 __all__ = ["KeyframeSpan"]
 
@@ -28,9 +28,17 @@ class KeyframeSpan(KendallShapes):
 
     Parameters
     ----------
-    basis : ndarray, shape (K, N, dim)
+    keyframes : ndarray, shape (K, N, m)
         The keyframe pre-shapes P_j (centred, unit weighted norm).
     weights : ndarray, shape (N,)
+
+    Attributes
+    ----------
+    keyframe_matrix : ndarray, shape (N, mK)
+        P = [P_1 ... P_K]: the vertices of a point A are ``keyframe_matrix @ A``.
+    gram : ndarray, shape (mK, mK)
+        P^T M P.
+    n_keyframes, n_vertices, ambient_dim : int
 
     Notes
     -----
@@ -39,17 +47,17 @@ class KeyframeSpan(KendallShapes):
     built by the manifold operations from the keyframes, which keeps them centred and in the span.
     """
 
-    def __init__(self, basis: np.ndarray, weights: np.ndarray):
-        basis = np.asarray(basis, dtype=float)
-        kf, n, d = basis.shape
-        self.basis_flat = np.ascontiguousarray(basis.transpose(1, 0, 2).reshape(n, kf * d))
-        self.gram = self.basis_flat.T @ (np.asarray(weights)[:, None] * self.basis_flat)
+    def __init__(self, keyframes: np.ndarray, weights: np.ndarray):
+        keyframes = np.asarray(keyframes, dtype=float)
+        kf, n, d = keyframes.shape
+        self.keyframe_matrix = np.ascontiguousarray(keyframes.transpose(1, 0, 2).reshape(n, kf * d))
+        p = self.keyframe_matrix
+        self.gram = p.T @ (np.asarray(weights)[:, None] * p)
         self.weights = np.asarray(weights, dtype=float)
-        self.n_keyframes, self.n_vertices = kf, n
-        self.k, self.d = n, d
+        self.n_keyframes, self.n_vertices, self.ambient_dim = kf, n, d
         self.point_shape = (kf * d, d)
         self.tangent_shape = (kf * d, d)
-        self.dim = d * n - d - 1 - d * (d - 1) // 2
+        self.ambient_dimim = d * n - d - 1 - d * (d - 1) // 2
 
     def __repr__(self) -> str:
         return f"KeyframeSpan({self.n_keyframes} keyframes, {self.n_vertices} vertices)"
@@ -57,12 +65,12 @@ class KeyframeSpan(KendallShapes):
     def keyframe(self, j: int) -> np.ndarray:
         """Coefficients of keyframe j, shape (3K, 3)."""
         a = np.zeros(self.point_shape)
-        a[j * self.d : (j + 1) * self.d] = np.eye(self.d)
+        a[j * self.ambient_dim : (j + 1) * self.ambient_dim] = np.eye(self.ambient_dim)
         return a
 
     def vertices(self, a: np.ndarray) -> np.ndarray:
         """The (..., N, dim) configurations of coefficient arrays (..., 3K, dim)."""
-        return np.matmul(self.basis_flat, a)
+        return np.matmul(self.keyframe_matrix, a)
 
     def inner(self, x: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
         return np.einsum("...ia,ij,...ja->...", u, self.gram, v)
@@ -73,7 +81,7 @@ class KeyframeSpan(KendallShapes):
     def centroid(self, x: np.ndarray) -> np.ndarray:
         # Every combination of centred keyframes is centred.
         x = np.asarray(x)
-        return np.zeros(x.shape[:-2] + (self.d,))
+        return np.zeros(x.shape[:-2] + (self.ambient_dim,))
 
     def project(self, x: np.ndarray) -> np.ndarray:
         raise InvalidInputError("KeyframeSpan points are built from its keyframes, not projected")

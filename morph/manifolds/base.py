@@ -3,8 +3,9 @@
 A manifold is a light object that stores only its size. All methods broadcast over leading axes:
 a point array of shape ``(*batch, *point_shape)`` is a batch of points, a tangent array of shape
 ``(*batch, *tangent_shape)`` a batch of tangent vectors. A subclass implements ``exp``, ``log``,
-``inner``, ``transport`` and ``check_point``; ``norm``, ``dist`` and ``geodesic`` are derived here
-(as in ManifoldsBase.jl) and may be overridden by faster or more stable closed forms.
+``inner``, ``transport`` and ``check_point`` (and ``to_tangent`` where tangent vectors are
+constrained); ``norm``, ``dist`` and ``geodesic`` are derived here (as in ManifoldsBase.jl) and
+may be overridden by faster or more stable closed forms.
 """
 
 from __future__ import annotations
@@ -13,10 +14,10 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["Manifold"]
+__all__ = ["Manifold", "sinc"]
 
 
-def _sinc(x: np.ndarray) -> np.ndarray:
+def sinc(x: np.ndarray) -> np.ndarray:
     """sin(x)/x, with its Taylor series below 1e-4 (where the quotient loses digits)."""
     x = np.asarray(x, dtype=float)
     small = np.abs(x) < 1e-4
@@ -60,6 +61,11 @@ class Manifold:
     ) -> np.ndarray:  # pragma: no cover - interface
         """Move a tangent vector v at x to the tangent space at y, along the geodesic x -> y."""
         raise NotImplementedError(f"{type(self).__name__} does not implement `transport`")
+
+    def to_tangent(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Projection of an array onto the tangent space at x; default: v itself (spaces whose
+        tangent representation has no constraint, such as R^n or SO(3)'s angular velocities)."""
+        return np.asarray(v, dtype=float)
 
     def check_point(self, x: np.ndarray, name: str = "x") -> np.ndarray:
         """Return x as a float array if it is a (batch of) point(s); raise otherwise."""

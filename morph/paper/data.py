@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .manifolds import SO3, Euclidean, KendallShapes, Manifold, Sphere
-from .manifolds.so3 import rotvec_to_matrix
+from ..manifolds import SO3, Euclidean, KendallShapes, Manifold, Sphere
+from ..manifolds.so3 import rotvec_to_matrix
 
 __all__ = ["paper_examples"]
 
@@ -38,7 +38,7 @@ def paper_examples() -> dict[str, tuple[Manifold, np.ndarray]]:
     angles = np.array([[0, 0, 0], [0.9, 0.2, 0], [1.2, 1.4, 0.3], [0.4, 2.2, 1.0],
                        [0.0, 2.6, 2.2]])
     so3 = _euler_xyz(angles)
-    k = KendallShapes(5, dim=2)
+    k = KendallShapes(5, ambient_dim=2)
     base = np.array([[0, 0], [2, 0], [2, 1], [1, 2], [0, 1.0]])
     shapes = np.stack([k.project(base + np.array([[0, 0], [0, 0], [a, 0], [0, a], [-a, a / 2]]))
                        for a in (0.0, 0.8, -0.3, 1.2, 0.2)])

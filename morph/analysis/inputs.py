@@ -1,0 +1,76 @@
+"""The inputs of the analysis functions: shapes given as arrays, meshes or mesh files.
+
+Every analysis function takes shapes the way :class:`~morph.MeshMorph` takes keyframes: paths
+(OBJ/PLY/OFF/glTF), ``trimesh.Trimesh``, ``pyvista.PolyData``, or (k, m) arrays of points
+(landmarks, in 2-D or 3-D). The metric is tr(X^T diag(w) Y) with weights w:
+
+- ``weights=None`` (default): lumped vertex areas for meshes (the same default as ``morph
+  info`` and ``MeshMorph``, see :func:`~morph.mesh.weights.vertex_weights`), uniform for plain
+  point arrays (classical Kendall landmarks);
+- ``"area"`` or ``"uniform"``, or an array of k non-negative numbers.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..manifolds import KendallShapes
+from ..mesh import as_float_array, load_keyframes, vertex_weights
+
+__all__ = ["as_shapes", "shape_space"]
+
+
+def _is_mesh(item) -> bool:
+    return (isinstance(item, str | os.PathLike)
+            or (hasattr(item, "vertices") and hasattr(item, "faces"))
+            or (hasattr(item, "points") and hasattr(item, "faces") and hasattr(item, "n_cells")))
+
+
+def _points(shape, name: str) -> np.ndarray:
+    x = as_float_array(shape, f"`{name}`")
+    if x.ndim != 2 or x.shape[1] < 2 or x.shape[0] < 3:
+        raise InvalidInputError(f"`{name}` must have shape (k >= 3, m >= 2), got {x.shape}")
+    if not np.all(np.isfinite(x)):
+        raise InvalidInputError(f"`{name}` contains NaN or Inf")
+    return x
+
+
+def as_shapes(shapes, weights=None, name: str = "shapes") -> tuple[np.ndarray, np.ndarray | None]:
+    """Configurations (n, k, m) float64 and the weights to use (None: uniform).
+
+    Meshes and paths are loaded and checked for shared connectivity (the error names the file);
+    arrays must all have the same shape. ``name="(a, b)"`` names a pair ``a`` and ``b``.
+    """
+    if isinstance(shapes, np.ndarray) and shapes.ndim != 3:
+        raise InvalidInputError(f"`{name}` must be a sequence of (k, m) configurations")
+    items = list(shapes)
+    if len(items) == 0:
+        raise InvalidInputError(f"`{name}` is empty")
+    if any(_is_mesh(i) for i in items):
+        vertices, faces = load_keyframes(items)
+        return np.stack(vertices), vertex_weights(vertices, faces,
+                                                  "area" if weights is None else weights)
+    pair = name == "(a, b)"
+    labels = ["a", "b"] if pair else [f"{name}[{i}]" for i in range(len(items))]
+    xs = [_points(s, label) for s, label in zip(items, labels, strict=True)]
+    for i, x in enumerate(xs[1:], start=1):
+        if x.shape != xs[0].shape:
+            if pair:
+                raise InvalidInputError(
+                    f"`a` and `b` must have the same shape, got {xs[0].shape}, {x.shape}")
+            raise InvalidInputError(
+                f"`{labels[i]}` has shape {x.shape}, expected {xs[0].shape} like `{labels[0]}`")
+    if isinstance(weights, str):
+        if weights != "uniform":
+            raise InvalidInputError(
+                f"`weights={weights!r}` needs meshes (faces); these shapes are point arrays")
+        weights = None
+    return np.stack(xs), weights
+
+
+def shape_space(xs: np.ndarray, weights) -> KendallShapes:
+    """The Kendall space of configurations like ``xs`` (..., k, m) with these weights."""
+    return KendallShapes(xs.shape[-2], ambient_dim=xs.shape[-1], weights=weights)

@@ -1,0 +1,100 @@
+"""Principal geodesic analysis (linearised): tangent PCA of shapes at their Fréchet mean.
+
+References
+----------
+P. T. Fletcher, C. Lu, S. M. Pizer, S. Joshi, *Principal geodesic analysis for the study of
+nonlinear statistics of shape*, IEEE TMI 23 (2004).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..manifolds import KendallShapes
+from .inputs import as_shapes, shape_space
+from .mean import FrechetMean, frechet_mean
+
+__all__ = ["tangent_pca", "TangentPCA"]
+
+
+@dataclass(frozen=True)
+class TangentPCA:
+    """Principal geodesic modes of a shape set, from PCA in the tangent space at the mean.
+
+    Attributes
+    ----------
+    mean : ndarray (k, dim)
+        Pre-shape of the Fréchet mean.
+    components : ndarray (n_components, k, dim)
+        Orthonormal (in the weighted metric) horizontal tangent vectors at the mean.
+    explained_variance : ndarray (n_components,)
+        Variance along each mode (sum of squared scores / n).
+    explained_variance_ratio : ndarray (n_components,)
+        Fraction of the total tangent variance.
+    scores : ndarray (n_shapes, n_components)
+        Coordinates of each shape's Log along the modes.
+    size, centroid : float, ndarray (dim,)
+        Mean size and centroid of the inputs, to place generated shapes in the world.
+    """
+
+    mean: np.ndarray
+    components: np.ndarray
+    explained_variance: np.ndarray
+    explained_variance_ratio: np.ndarray
+    scores: np.ndarray
+    space: KendallShapes
+    size: float
+    centroid: np.ndarray
+
+    @property
+    def std(self) -> np.ndarray:
+        return np.sqrt(self.explained_variance)
+
+    def mode_shape(self, i: int, a: float | np.ndarray, world: bool = True) -> np.ndarray:
+        """Shape(s) at Exp_mean(a σ_i U_i) along mode i (a in standard deviations).
+
+        Returns vertices (k, dim), or (len(a), k, dim) for an array of a; with ``world`` they are
+        scaled to the inputs' mean size and moved to their mean centroid (ready to render),
+        otherwise pre-shapes.
+        """
+        if not 0 <= i < len(self.components):
+            raise InvalidInputError(f"mode {i} does not exist: there are {len(self.components)}")
+        a_arr = np.asarray(a, dtype=float)
+        v = a_arr.reshape(a_arr.shape + (1, 1)) * self.std[i] * self.components[i]
+        z = self.space.exp(self.mean, v)
+        return self.size * z + self.centroid if world else z
+
+
+def tangent_pca(shapes, n_components: int | None = None, weights=None, *,
+                mean: FrechetMean | None = None) -> TangentPCA:
+    """Principal geodesic analysis (linearised): PCA of Log_mean(z_i) in the weighted metric.
+
+    An economy SVD of the n × (k dim) matrix of weighted Logs sqrt(w) Log_mean(z_i) (n shapes,
+    k points): O(n^2 k), no (k dim)² matrix, and orthonormal modes to machine precision.
+    """
+    xs, w = as_shapes(shapes, weights)
+    n, k, d = xs.shape
+    m = shape_space(xs, w)
+    fm = mean or frechet_mean(xs, w)
+    logs = m.log(fm.mean, m.project(xs))  # (n, k, d)
+    root = np.sqrt(m.weights)[:, None]
+    u, sv, vt = np.linalg.svd((logs * root).reshape(n, k * d), full_matrices=False)
+    rank = int(np.sum(sv > 1e-10 * max(sv[0], 1e-300)))
+    if n_components is None:
+        n_components = max(rank, 1)
+    if not 1 <= n_components <= n:
+        raise InvalidInputError(f"`n_components` must be in 1..{n}, got {n_components}")
+    keep = n_components
+    comps = vt[:keep].reshape(keep, k, d) / root
+    scores = u[:, :keep] * sv[:keep]
+    lam = sv**2
+    total = lam.sum()
+    var = lam[:keep] / n
+    ratio = lam[:keep] / total if total > 0 else np.zeros(keep)
+    centred = xs - m.centroid(xs)[:, None, :]
+    sizes = m.centroid_size(centred)
+    return TangentPCA(fm.mean, comps, var, ratio, scores, m, float(np.exp(np.log(sizes).mean())),
+                      m.centroid(xs).mean(axis=0))

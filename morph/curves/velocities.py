@@ -1,0 +1,237 @@
+"""The knot velocities of each interpolation method, and the Euclidean systems behind them.
+
+See :mod:`morph.curves.interpolate` for how a velocity w_i at each data point becomes the
+control points of a C1 curve. ``optimal`` develops the data polygon into each tangent space and
+applies the natural (or periodic) cubic spline's slope weights; ``alpha`` solves the 2014
+method's tridiagonal problem for scalars alpha_i along fixed directions v_i.
+
+References
+----------
+P.-Y. Gousenbourger, C. Samir, P.-A. Absil, *Piecewise-Bézier C1 interpolation on Riemannian
+manifolds with application to 2D shape morphing*, ICPR 2014.
+P.-Y. Gousenbourger, E. Massart, P.-A. Absil, *Data fitting on manifolds with composite Bézier-like
+curves and blended cubic splines*, J. Math. Imaging Vis. 61 (2019).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..manifolds import Manifold
+from .bezier import bernstein_gram
+
+__all__ = ["KnotVelocities", "VELOCITY_BUILDERS", "spline_slope_weights", "chords",
+           "developed_velocities", "default_directions", "alpha_coefficients",
+           "segment_energy_terms", "along_tangent"]
+
+
+def along_tangent(manifold: Manifold, a: np.ndarray) -> np.ndarray:
+    """Scalars a, shape (n,), reshaped to multiply a batch of tangent vectors (n, *tangent)."""
+    a = np.asarray(a, dtype=float)
+    return a.reshape(a.shape + (1,) * len(manifold.tangent_shape))
+
+
+def spline_slope_weights(times: np.ndarray, closed: bool) -> np.ndarray:
+    """Matrix W with w = W p the knot velocities of the natural (or periodic) cubic spline.
+
+    Open, n + 1 points, h_i = t_{i+1} - t_i, delta_i = (p_{i+1} - p_i) / h_i::
+
+        2 w_0 + w_1                                          = 3 delta_0
+        w_{i-1}/h_{i-1} + 2 (1/h_{i-1} + 1/h_i) w_i + w_{i+1}/h_i
+                                         = 3 (delta_{i-1}/h_{i-1} + delta_i/h_i)
+        w_{n-1} + 2 w_n                                      = 3 delta_{n-1}
+
+    Closed, n points (indices mod n): the inner row for every i. Returns W = A^{-1} C, shape
+    (n_points, n_points); its rows sum to zero (a constant has zero velocity). Built on times
+    scaled to [0, 1] (W scales as 1/span), so that neither tiny nor huge times overflow.
+    """
+    span = times[-1] - times[0]
+    h = np.diff(times) / span
+    npts = len(h) if closed else len(h) + 1
+    a = np.zeros((npts, npts))
+    c = np.zeros((npts, npts))
+    rows = range(npts) if closed else range(1, npts - 1)
+    for i in rows:
+        im, ip = (i - 1) % npts, (i + 1) % npts
+        hl, hr = h[i - 1], h[i % len(h)]
+        # np.add.at semantics by hand: with two closed points the neighbours coincide.
+        a[i, im] += 1.0 / hl
+        a[i, i] += 2.0 * (1.0 / hl + 1.0 / hr)
+        a[i, ip] += 1.0 / hr
+        c[i, im] -= 3.0 / hl**2
+        c[i, i] += 3.0 / hl**2 - 3.0 / hr**2
+        c[i, ip] += 3.0 / hr**2
+    if not closed:
+        a[0, :2] = 2.0, 1.0
+        c[0, :2] = -3.0 / h[0], 3.0 / h[0]
+        a[-1, -2:] = 1.0, 2.0
+        c[-1, -2:] = -3.0 / h[-1], 3.0 / h[-1]
+    return np.linalg.solve(a, c) / span
+
+
+def chords(manifold: Manifold, p: np.ndarray, closed: bool):
+    """Delta_k = Log_{p_k} p_{k+1} and nabla_k = Log_{p_k} p_{k-1}, cyclic when closed.
+
+    On an open curve the wrap-around chords are not defined (p_n and p_0 may well be antipodal):
+    they are left as zeros and never used.
+    """
+    fwd = manifold.zero_vector(p)
+    bwd = manifold.zero_vector(p)
+    if closed:
+        fwd[:] = manifold.log(p, np.roll(p, -1, axis=0))
+        bwd[:] = manifold.log(p, np.roll(p, 1, axis=0))
+    else:
+        fwd[:-1] = manifold.log(p[:-1], p[1:])
+        bwd[1:] = manifold.log(p[1:], p[:-1])
+    return fwd, bwd
+
+
+def developed_velocities(manifold: Manifold, p: np.ndarray, wts: np.ndarray, closed: bool):
+    """w_i = sum_j W_ij q_j^(i), with q^(i) the data polygon developed into T_{p_i}M.
+
+    Forward, q_{i+s} = sum_{u<s} T_{i+u -> i} Log_{p_{i+u}} p_{i+u+1}; regrouped as
+    sum_u C_u T_{i+u -> i} Delta_{i+u} with C_u the tail sums of W, and evaluated by Horner's
+    rule so that each step is one transport between neighbouring data points. Backward likewise.
+    A closed curve is developed half-way round in each direction.
+    """
+    npts = len(p)
+    fwd, bwd = chords(manifold, p, closed)
+    out = np.empty((npts,) + manifold.tangent_shape)
+    for i in range(npts):
+        nf = npts // 2 if closed else npts - 1 - i
+        nb = npts - 1 - nf if closed else i
+        acc = manifold.zero_vector(p[i])
+        for sign, count, steps in ((1, nf, fwd), (-1, nb, bwd)):
+            if count == 0:
+                continue
+            tails = np.cumsum(wts[i, [(i + sign * s) % npts for s in range(count, 0, -1)]])[::-1]
+            # tails[u] = sum_{s > u} W_{i, i + sign s}
+            part = tails[-1] * steps[(i + sign * (count - 1)) % npts]
+            for u in range(count - 2, -1, -1):
+                k, k1 = (i + sign * u) % npts, (i + sign * (u + 1)) % npts
+                part = tails[u] * steps[k] + manifold.transport(p[k1], p[k], part)
+            acc = acc + part
+        out[i] = acc
+    return out
+
+
+def segment_energy_terms(e: np.ndarray, f: np.ndarray, h: float, inner) -> tuple:
+    """Exact integral of ||gamma''||^2 over a Bézier segment whose control points are affine in
+    parameters a: b_j = e_j + sum_a alpha_a f_{j,a}. Returns (Q, g, c) with
+    E(alpha) = alpha^T Q alpha + 2 g^T alpha + c, via
+    E = (d (d - 1))^2 / h^3 sum_{j,l} G_jl <D2 b_j, D2 b_l>, G the Bernstein Gram of degree d - 2.
+
+    e : (d + 1, *tangent_shape); f : (d + 1, P, *tangent_shape); inner(u, v) -> float.
+    """
+    d = len(e) - 1
+    d2e = e[:-2] - 2 * e[1:-1] + e[2:]
+    d2f = f[:-2] - 2 * f[1:-1] + f[2:]
+    gram = bernstein_gram(d - 2) * (d * (d - 1)) ** 2 / h**3
+    npar = f.shape[1]
+    q = np.zeros((npar, npar))
+    g = np.zeros(npar)
+    c = 0.0
+    for j in range(d - 1):
+        for k in range(d - 1):
+            c += gram[j, k] * inner(d2e[j], d2e[k])
+            for a in range(npar):
+                g[a] += gram[j, k] * inner(d2e[j], d2f[k, a])
+                for b in range(npar):
+                    q[a, b] += gram[j, k] * inner(d2f[j, a], d2f[k, b])
+    return q, g, c
+
+
+def default_directions(manifold, p, times, closed):
+    """Central chord velocities (Log_{p_i} p_{i+1} - Log_{p_i} p_{i-1}) / (t_{i+1} - t_{i-1})."""
+    fwd, bwd = chords(manifold, p, closed)
+    h = np.diff(times)
+    span = h + np.roll(h, 1) if closed else np.r_[h[0], h[:-1] + h[1:], h[-1]]
+    v = (fwd - bwd) / along_tangent(manifold, span)
+    if not closed:  # end directions are unused by the method (quadratic end segments)
+        v[0] = fwd[0] / h[0]
+        v[-1] = -bwd[-1] / h[-1]
+    return v
+
+
+def alpha_coefficients(manifold, p, times, v, closed):
+    """Solve for the alpha_i of the 2014 method (see the module docstring)."""
+    npts = len(p)
+    h = np.diff(times)
+    nseg = len(h)
+    zero = np.zeros(manifold.tangent_shape)
+    # Unknowns: alpha at the inner points (open) or at every point (closed).
+    unknown = list(range(npts)) if closed else list(range(1, npts - 1))
+    col = {i: j for j, i in enumerate(unknown)}
+    q = np.zeros((len(unknown), len(unknown)))
+    g = np.zeros(len(unknown))
+    for s in range(nseg):
+        i, j = s, (s + 1) % npts
+        first, last = not closed and s == 0, not closed and s == nseg - 1
+        if first:  # quadratic, modelled at p_1: [Log_{p1} p0, -h/2 a_1 v_1, 0]
+            base = j
+            e = np.stack([manifold.log(p[j], p[i]), zero, zero])
+            f = np.stack([zero, -h[s] / 2 * v[j], zero])[:, None]
+            params = [j]
+        elif last:  # quadratic, modelled at p_{n-1}: [0, h/2 a v, Log p_n]
+            base = i
+            e = np.stack([zero, zero, manifold.log(p[i], p[j])])
+            f = np.stack([zero, h[s] / 2 * v[i], zero])[:, None]
+            params = [i]
+        else:  # cubic, modelled at p_i, v_{i+1} transported there
+            base = i
+            delta = manifold.log(p[i], p[j])
+            vj = manifold.transport(p[j], p[i], v[j])
+            e = np.stack([zero, zero, delta, delta])
+            f = np.zeros((4, 2) + manifold.tangent_shape)
+            f[1, 0] = h[s] / 3 * v[i]
+            f[2, 1] = -h[s] / 3 * vj
+            params = [i, j]
+        inner = lambda a, b, x=p[base]: manifold.inner(x, a, b)  # noqa: E731
+        qs, gs, _ = segment_energy_terms(e, f, h[s], inner)
+        for a, pa in enumerate(params):
+            g[col[pa]] += gs[a]
+            for b, pb in enumerate(params):
+                q[col[pa], col[pb]] += qs[a, b]
+    alpha = np.ones(npts)
+    if unknown:
+        # Minimum-norm least squares: a zero direction (e.g. p_{i-1} = p_{i+1}) leaves its
+        # alpha undetermined; it then stays 0 rather than failing.
+        alpha[unknown] = np.linalg.lstsq(q, -g, rcond=1e-12)[0]
+    return alpha
+
+
+
+@dataclass(frozen=True)
+class KnotVelocities:
+    """What a method chooses: one velocity per data point and the degree of each segment
+    (and, for ``alpha``, the scalars and directions with ``w = alpha * v``)."""
+
+    w: np.ndarray
+    degrees: tuple[int, ...]
+    alpha: np.ndarray | None = None
+    directions: np.ndarray | None = None
+
+
+def optimal_velocities(manifold: Manifold, p: np.ndarray, times: np.ndarray, closed: bool,
+                       directions=None) -> KnotVelocities:
+    """The natural (periodic when closed) cubic spline's velocities, lifted to the manifold."""
+    w = developed_velocities(manifold, p, spline_slope_weights(times, closed), closed)
+    return KnotVelocities(w, (3,) * (len(times) - 1))
+
+
+def alpha_velocities(manifold: Manifold, p: np.ndarray, times: np.ndarray, closed: bool,
+                     directions=None) -> KnotVelocities:
+    """The 2014 method: w_i = alpha_i v_i with the alpha_i of least acceleration; quadratic end
+    segments on open curves. ``directions`` (checked by the caller) default to the central chord
+    velocities."""
+    v = default_directions(manifold, p, times, closed) if directions is None else directions
+    alpha = alpha_coefficients(manifold, p, times, v, closed)
+    n_seg = len(times) - 1
+    degrees = (3,) * n_seg if closed else (2,) + (3,) * (n_seg - 2) + (2,)
+    return KnotVelocities(along_tangent(manifold, alpha) * v, degrees, alpha, v)
+
+
+#: The velocity builder of each smooth method (``geodesic`` needs none).
+VELOCITY_BUILDERS = {"optimal": optimal_velocities, "alpha": alpha_velocities}

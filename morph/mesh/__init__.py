@@ -1,0 +1,22 @@
+"""Meshes: keyframe I/O, vertex weights, and the morphs (shape space and vertex blends)."""
+
+from .blend import BLENDS, VertexBlend
+from .factory import ALL_METHODS, morph_between
+from .frames import MAX_FRAMES, WEIGHTS, KeyframeMorph
+from .io import (
+    EXAMPLE_SETS,
+    MESH_SUFFIXES,
+    as_float_array,
+    example_keyframes,
+    load_keyframes,
+    load_mesh,
+    write_mesh,
+    write_sequence,
+)
+from .morph import POSES, MeshMorph
+from .weights import vertex_areas, vertex_weights
+
+__all__ = ["KeyframeMorph", "MeshMorph", "VertexBlend", "morph_between", "ALL_METHODS", "BLENDS",
+           "POSES", "WEIGHTS", "MAX_FRAMES", "load_keyframes", "load_mesh", "write_mesh",
+           "write_sequence", "as_float_array", "example_keyframes", "EXAMPLE_SETS",
+           "MESH_SUFFIXES", "vertex_areas", "vertex_weights"]

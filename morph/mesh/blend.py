@@ -1,0 +1,77 @@
+"""Vertex blends: the keyframes' vertex positions blended directly, what most tools do.
+
+``"linear"`` is the piecewise linear blend (Blender's shape keys between two keys);
+``"vertex-spline"`` the natural (periodic when closed) cubic spline of every vertex position.
+Both ignore shape space and pose: a keyframe turned by 180° collapses onto the axis half-way.
+They are the baselines the shape-space morph is compared with, and they share its interface.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..manifolds import Euclidean
+from .frames import KeyframeMorph, check_excursion
+
+__all__ = ["VertexBlend", "BLENDS"]
+
+#: The vertex blends, by name.
+BLENDS = ("linear", "vertex-spline")
+#: Blend weights beyond this (the natural spline's stay below 1.3) mean uneven keyframe times.
+MAX_BLEND_WEIGHT = 10.0
+
+
+class VertexBlend(KeyframeMorph):
+    """A blend of the keyframes' vertex positions: frame(t) = sum_j b_j(t) X_j.
+
+    The blend weights b(t) are a curve in R^K through the unit vectors: the hat functions
+    (``"linear"``) or the cardinal functions of the natural cubic spline (``"vertex-spline"``),
+    so that each vertex follows the corresponding curve through its keyframe positions.
+
+    Parameters
+    ----------
+    keyframes, faces, times, closed, weights
+        As for :class:`~morph.mesh.frames.KeyframeMorph` (``weights`` only matter to
+        :meth:`shapes`).
+    method : {"linear", "vertex-spline"}, default: "linear"
+
+    Attributes
+    ----------
+    blend_curve : PiecewiseBezier
+        The blend weights as a curve in R^K.
+    """
+
+    def __init__(self, keyframes: Sequence, faces=None, *, times=None, method: str = "linear",
+                 closed: bool = False, weights="area"):
+        if method not in BLENDS:
+            raise InvalidInputError(f"`method` must be one of {', '.join(BLENDS)}, got {method!r}")
+        super().__init__(keyframes, faces, times=times, closed=closed, weights=weights)
+        self.method = method
+        k = len(self.keyframes)
+        self.blend_curve = self.curve_through(np.eye(k), Euclidean(k), self._curve_method)
+        check_excursion(self.blend_curve, lambda w: np.abs(w).max(axis=1), MAX_BLEND_WEIGHT,
+                        "a vertex's blend weight", "method 'linear'")
+
+    @property
+    def _curve_method(self) -> str:
+        return "geodesic" if self.method == "linear" else "optimal"
+
+    def frame_coefficients(self, ts) -> np.ndarray:
+        """The blend weights b(t), shape (F, K)."""
+        return self.blend_curve(self.check_ts(ts))
+
+    @property
+    def frame_matrix(self) -> np.ndarray:
+        """The keyframes themselves, (K, 3N)."""
+        return self.keyframes.reshape(len(self.keyframes), 3 * self.n_vertices)
+
+    def reference_frames(self, ts, chunk: int = 8) -> np.ndarray:
+        """The frames computed the straightforward way: a curve in R^(N×3) through the keyframes
+        (the oracle for :meth:`frames`)."""
+        ts = self.check_ts(ts)
+        curve = self.curve_through(self.keyframes, Euclidean(self.n_vertices, 3),
+                                   self._curve_method)
+        return np.concatenate([curve(ts[i : i + chunk]) for i in range(0, len(ts), chunk)])

@@ -1,0 +1,27 @@
+"""One constructor for every morph by method name (what the command line's ``--method`` takes)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from ..curves import METHODS
+from ..errors import InvalidInputError
+from .blend import BLENDS, VertexBlend
+from .frames import KeyframeMorph
+from .morph import MeshMorph
+
+__all__ = ["morph_between", "ALL_METHODS"]
+
+#: Shape-space methods first, then the vertex blends.
+ALL_METHODS = METHODS + BLENDS
+
+
+def morph_between(keyframes: Sequence, faces=None, *, method: str = "optimal",
+                  pose: str = "interpolate", **options) -> KeyframeMorph:
+    """A :class:`MeshMorph` for a shape-space method, a :class:`VertexBlend` for a blend
+    (which has no pose: ``pose`` is then ignored). Other options as for those classes."""
+    if method in BLENDS:
+        return VertexBlend(keyframes, faces, method=method, **options)
+    if method in METHODS:
+        return MeshMorph(keyframes, faces, method=method, pose=pose, **options)
+    raise InvalidInputError(f"`method` must be one of {', '.join(ALL_METHODS)}, got {method!r}")

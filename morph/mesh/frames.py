@@ -1,0 +1,229 @@
+"""What every morph between keyframe meshes offers: frames, lazily or at once, and export.
+
+A morph here is linear in a fixed matrix: frame f (flattened, 3N numbers) is a row of
+coefficients times a *frame matrix* (R × 3N), so that all frames asked for at once are one GEMM.
+Subclasses say how the coefficient rows depend on time (:meth:`KeyframeMorph.frame_coefficients`)
+and what the frame matrix is (:attr:`KeyframeMorph.frame_matrix`):
+
+- :class:`~morph.mesh.morph.MeshMorph`: the C1 curve in Kendall shape space, pose included;
+- :class:`~morph.mesh.blend.VertexBlend`: blends of the keyframes' vertex positions.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Iterator, Sequence
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from ..curves import PiecewiseBezier, check_times, interpolate
+from ..errors import InvalidInputError
+from ..manifolds import KendallShapes
+from .io import as_float_array, load_keyframes, write_sequence
+from .weights import vertex_weights
+
+__all__ = ["KeyframeMorph", "MAX_FRAMES", "WEIGHTS"]
+
+#: The most frames one call may ask for (about an hour at 24 fps).
+MAX_FRAMES = 100_000
+#: The named vertex weights of the shape metric (or an array of N non-negative numbers).
+WEIGHTS = ("area", "uniform")
+
+
+def _check_dtype(dtype) -> np.dtype:
+    try:
+        dtype = np.dtype(dtype)
+    except TypeError:
+        dtype = None
+    if dtype not in (np.dtype(np.float64), np.dtype(np.float32)):
+        raise InvalidInputError(f"`dtype` must be float64 or float32, got {dtype}")
+    return dtype
+
+
+def _physical_memory() -> int:
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - not POSIX
+        return 2**62
+
+
+def check_excursion(curve: PiecewiseBezier, measure, limit: float, what: str, hint: str) -> None:
+    """Sample the curve densely; raise if ``measure`` of a sample exceeds ``limit``.
+
+    Very uneven keyframe times make cubic curves overshoot wildly (a size 10^7 times the
+    keyframes'): this turns that into a clear error naming the interval.
+    """
+    n = 32 * len(curve.segments)
+    ts = np.linspace(curve.times[0], curve.times[-1], n + 1)
+    worst = measure(curve(ts))
+    i = int(np.argmax(worst))
+    if worst[i] > limit:
+        seg = int(min(np.searchsorted(curve.times, ts[i], side="right") - 1,
+                      len(curve.segments) - 1))
+        raise InvalidInputError(
+            f"the keyframe times are too uneven: between times {curve.times[seg]:g} and "
+            f"{curve.times[seg + 1]:g} {what} would reach {worst[i]:.3g} (limit {limit:g}); "
+            f"space the times more evenly, add keyframes or use {hint}")
+
+
+class KeyframeMorph:
+    """Base of the morphs: keyframes, times, and the frame interface.
+
+    Parameters
+    ----------
+    keyframes : sequence
+        Paths, trimesh / pyvista meshes or (N, 3) vertex arrays (see
+        :func:`~morph.mesh.io.load_keyframes`).
+    faces : array_like, shape (M, 3), optional
+        Needed when the keyframes are plain arrays.
+    times : array_like, optional
+        Keyframe times, strictly increasing, default 0, 1, ..., K - 1 (closed: K + 1 entries, the
+        last being the time of return to the first keyframe).
+    closed : bool, default: False
+        Loop back to the first keyframe.
+    weights : "area", "uniform" or array_like, default: "area"
+        Vertex weights of the shape metric (see :func:`~morph.mesh.weights.vertex_weights`).
+
+    Attributes
+    ----------
+    keyframes : ndarray, shape (K, N, 3)
+    faces : ndarray, shape (M, 3)
+    times : ndarray, shape (K,) or (K + 1,) when closed
+    closed : bool
+    method : str
+    source_paths : tuple of Path
+        The keyframe files, if given as paths: outputs never overwrite them.
+    """
+
+    method: str = ""
+
+    def __init__(self, keyframes: Sequence, faces=None, *, times=None, closed: bool = False,
+                 weights="area"):
+        keyframes = list(keyframes)
+        vertices, self.faces = load_keyframes(keyframes, faces)
+        self.source_paths = tuple(Path(k) for k in keyframes if isinstance(k, str | os.PathLike))
+        self.keyframes = np.stack(vertices)
+        self.closed = bool(closed)
+        self.times = check_times(times, len(vertices), self.closed)
+        if isinstance(weights, str):
+            if weights not in WEIGHTS:
+                raise InvalidInputError(
+                    f"`weights` must be 'area', 'uniform' or an array, got {weights!r}")
+            self._weights_option = weights
+        else:  # an array: cheap, so checked (and normalised) now
+            self._weights_option = weights
+            self.__dict__["weights"] = vertex_weights(vertices, self.faces, weights)
+
+    @classmethod
+    def from_files(cls, paths: Iterable[str | os.PathLike], **options):
+        """The morph between keyframe mesh files (OBJ/PLY/OFF...); options as for the class."""
+        return cls(list(paths), **options)
+
+    @cached_property
+    def weights(self) -> np.ndarray:
+        """Vertex weights of the shape metric (sum 1), computed on first use."""
+        return vertex_weights(list(self.keyframes), self.faces, self._weights_option)
+
+    def curve_through(self, points, manifold, method: str | None = None) -> PiecewiseBezier:
+        """The C1 curve through ``points`` at the keyframe times (this morph's method and
+        closure unless ``method`` is given)."""
+        return interpolate(manifold, points, times=self.times, method=method or self.method,
+                           closed=self.closed)
+
+    # -- what a subclass provides --------------------------------------------------------------
+    def frame_coefficients(self, ts: np.ndarray) -> np.ndarray:  # pragma: no cover - interface
+        """Rows of the frame GEMM at times ts, shape (F, R): frame f = row f @ frame_matrix."""
+        raise NotImplementedError
+
+    @property
+    def frame_matrix(self) -> np.ndarray:  # pragma: no cover - interface
+        """The (R, 3N) matrix that turns coefficient rows into flattened frames."""
+        raise NotImplementedError
+
+    def _frames_from_rows(self, rows: np.ndarray, dtype: np.dtype) -> np.ndarray:
+        """Frames (F, N, 3) from coefficient rows; a subclass may use a cheaper factorisation."""
+        return (rows @ self._frame_matrix_as(dtype)).reshape(len(rows), self.n_vertices, 3)
+
+    def _frame_matrix_as(self, dtype: np.dtype) -> np.ndarray:
+        if dtype == np.float64:
+            return self.frame_matrix
+        cache = self.__dict__.setdefault("_frame_matrix_cache", {})
+        if dtype not in cache:
+            cache[dtype] = self.frame_matrix.astype(dtype)
+        return cache[dtype]
+
+    # -- evaluation ------------------------------------------------------------------------------
+    @property
+    def n_vertices(self) -> int:
+        return self.keyframes.shape[1]
+
+    def sample_times(self, n_frames: int) -> np.ndarray:
+        """n_frames equally spaced times over the morph: [t_0, t_n] for an open morph, and
+        [t_0, t_n) for a closed one (its last frame would repeat the first)."""
+        if isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer):
+            raise InvalidInputError(f"the number of frames must be an integer, got {n_frames!r}")
+        if not 1 <= n_frames <= MAX_FRAMES:
+            raise InvalidInputError(
+                f"the number of frames must be in 1..{MAX_FRAMES}, got {n_frames}")
+        return np.linspace(self.times[0], self.times[-1], int(n_frames), endpoint=not self.closed)
+
+    def check_ts(self, ts) -> np.ndarray:
+        """Times as a 1-D float array (a float gives one time); raise on anything else."""
+        ts = as_float_array(ts, "`ts`") if np.size(ts) else np.empty(0)
+        ts = np.atleast_1d(ts)
+        if ts.ndim != 1:
+            raise InvalidInputError(f"`ts` must be a 1-D array of times, got shape {ts.shape}")
+        return ts
+
+    def frames(self, ts, dtype=np.float64) -> np.ndarray:
+        """Vertices of the frames at times ts, shape (len(ts), N, 3), in one matrix product.
+
+        ``dtype``: float64 (default) or float32. An empty ``ts`` gives an empty array. For more
+        frames than fit in memory use :meth:`iter_frames`.
+        """
+        ts = self.check_ts(ts)
+        dtype = _check_dtype(dtype)
+        if len(ts) == 0:
+            return np.empty((0, self.n_vertices, 3), dtype=dtype)
+        need = len(ts) * self.n_vertices * 3 * dtype.itemsize
+        if need > _physical_memory():
+            raise InvalidInputError(
+                f"{len(ts)} frames of {self.n_vertices} vertices need {need / 2**30:.1f} GiB, "
+                "more than this machine's memory; use iter_frames to stream them")
+        rows = self.frame_coefficients(ts).astype(dtype, copy=False)
+        return self._frames_from_rows(rows, dtype)
+
+    def frame(self, t: float) -> np.ndarray:
+        """Vertices of the frame at time t, shape (N, 3)."""
+        return self.frames(np.array([float(t)]))[0]
+
+    def iter_frames(self, ts, chunk: int = 16, dtype=np.float64) -> Iterator[np.ndarray]:
+        """Frames one at a time, computed ``chunk`` at a time: memory does not grow with len(ts)."""
+        ts = self.check_ts(ts)
+        if isinstance(chunk, bool) or not isinstance(chunk, int | np.integer) or chunk < 1:
+            raise InvalidInputError(f"`chunk` must be a positive integer, got {chunk!r}")
+        _check_dtype(dtype)
+        for start in range(0, len(ts), chunk):
+            yield from self.frames(ts[start : start + chunk], dtype=dtype)
+
+    def shapes(self, ts) -> np.ndarray:
+        """Pre-shapes of the frames (centred, unit weighted norm), shape (F, N, 3)."""
+        return KendallShapes(self.n_vertices, weights=self.weights).project(self.frames(ts))
+
+    def export(self, directory, n_frames: int | None = None, ts=None, fmt: str = "ply", *,
+               force: bool = False) -> list[Path]:
+        """Write the mesh sequence (frames with the keyframes' faces) as PLY or OBJ files
+        ``frame-0000.ply``, ... (see :func:`~morph.mesh.io.write_sequence`: a previous sequence in
+        the folder is replaced whole, other files are never touched, the keyframe files never
+        overwritten)."""
+        if ts is None:
+            ts = self.sample_times(n_frames if n_frames is not None else 60)
+        return write_sequence(directory, self.iter_frames(ts), self.faces, fmt=fmt,
+                              inputs=self.source_paths, force=force)
+
+    def __repr__(self) -> str:
+        k, n, _ = self.keyframes.shape
+        return (f"{type(self).__name__}({k} keyframes, {n} vertices, method={self.method!r}"
+                f"{', closed' if self.closed else ''})")
