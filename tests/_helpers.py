@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from morph import SO3, Euclidean, KendallShapes, Sphere
+from morph import SO3, Euclidean, KendallShapes, KeyframeSpan, Sphere
 
 
 def random_points(manifold, rng: np.random.Generator, n: int, spread: float = 1.0) -> np.ndarray:
@@ -17,6 +17,9 @@ def random_points(manifold, rng: np.random.Generator, n: int, spread: float = 1.
         pts = [x / np.linalg.norm(x)]
     elif isinstance(manifold, SO3):
         pts = [Rotation.random(random_state=rng).as_matrix()]
+    elif isinstance(manifold, KeyframeSpan):  # a random unit combination of the keyframes
+        a = rng.normal(size=manifold.point_shape)
+        pts = [a / manifold.norm(a, a)]
     elif isinstance(manifold, KendallShapes):
         pts = [manifold.project(rng.normal(size=manifold.point_shape))]
     else:
@@ -52,6 +55,14 @@ def relative_jump(curve, t: float) -> float:
     return float(m.norm(x, right - left)) / scale
 
 
+def _span() -> KeyframeSpan:
+    """The span of 4 random pre-shapes of 9 weighted points (the mesh morph's fast path)."""
+    rng = np.random.default_rng(11)
+    w = np.linspace(0.5, 2.0, 9)
+    full = KendallShapes(9, weights=w)
+    return KeyframeSpan(full.project(rng.normal(size=(4, 9, 3))), w)
+
+
 MANIFOLDS = {
     "R2": Euclidean(2),
     "R3x2": Euclidean(3, 2),
@@ -61,4 +72,5 @@ MANIFOLDS = {
     "Kendall2D": KendallShapes(5, ambient_dim=2),
     "Kendall3D": KendallShapes(6),
     "Kendall3Dw": KendallShapes(7, weights=np.linspace(0.5, 2.0, 7)),
+    "KeyframeSpan": _span(),
 }

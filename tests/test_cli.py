@@ -260,3 +260,14 @@ def test_progress_bar_on_a_terminal(tmp_path, monkeypatch, capsys):
     assert run(["animate", *TUBE[:2], "-o", tmp_path / "b.gif", "--frames", 3,
                 "--size", "64x64", "--quiet"]) == 0
     assert "rendering [" not in capsys.readouterr().err
+
+
+def test_help_shows_each_default_once_from_the_library(capsys):
+    from morph.render import Camera
+
+    assert run(["animate", "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "(default: 640x480)" in text and "(640, 480)" not in text
+    assert "(default: None)" not in text and "(default: False)" not in text
+    assert "--closed) (default" not in text and "interval) (default" not in text
+    assert f"camera elevation, degrees (default: {Camera().elevation})" in text

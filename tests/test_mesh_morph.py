@@ -42,12 +42,16 @@ def _sets(request_name):
 SETS = ["generated", "tube", "starfish", "cylinder", "cube", "cheburashka", "wolf", "cow"]
 
 
+_LOADED: dict[str, tuple] = {}
+
+
 @pytest.fixture(params=SETS)
 def keyframe_set(request, generated):
-    paths = _sets(request.param)
-    if paths is None:
-        return generated
-    return load_keyframes(paths)
+    """Each set loaded once per session (a few of them are large), reused by every test."""
+    if request.param not in _LOADED:
+        paths = _sets(request.param)
+        _LOADED[request.param] = generated if paths is None else load_keyframes(paths)
+    return _LOADED[request.param]
 
 
 def _nonuniform(k, closed):

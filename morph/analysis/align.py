@@ -21,6 +21,7 @@ class Similarity:
     translation: np.ndarray
 
     def apply(self, x) -> np.ndarray:
+        """The transformed points, scale * x @ rotation + translation."""
         return self.scale * np.asarray(x, dtype=float) @ self.rotation + self.translation
 
     def as_matrix(self) -> np.ndarray:

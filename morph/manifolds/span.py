@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError, NotOnManifoldError
-from .kendall import KendallShapes
+from .kendall import POINT_TOL, KendallShapes
 
 __all__ = ["KeyframeSpan"]
 
@@ -87,8 +87,9 @@ class KeyframeSpan(KendallShapes):
         raise InvalidInputError("KeyframeSpan points are built from its keyframes, not projected")
 
     def check_point(self, x: np.ndarray, name: str = "x") -> np.ndarray:
+        tol = self._point_tol(x, POINT_TOL)
         x = self._check_shape(x, self.point_shape, name)
         n = np.sqrt(self.inner(x, x, x))
-        if np.any(np.abs(n - 1.0) > 1e-8):
+        if np.any(np.abs(n - 1.0) > tol):
             raise NotOnManifoldError(f"`{name}` is not a unit pre-shape of {self!r}")
         return x

@@ -22,8 +22,8 @@ import numpy as np
 from ..errors import EncoderError, InvalidInputError
 from ..output import AtomicFile, OutputFolder
 
-__all__ = ["output_kind", "open_writer", "GifWriter", "Mp4Writer", "PngWriter", "check_mp4",
-           "check_gif", "FRAME_PATTERN"]
+__all__ = ["output_kind", "open_writer", "Writer", "GifWriter", "Mp4Writer", "PngWriter",
+           "check_mp4", "check_gif", "FRAME_PATTERN"]
 
 #: File names of a PNG frame sequence.
 FRAME_PATTERN = r"frame-\d{4,}\.png"
@@ -77,7 +77,25 @@ def check_mp4(path: Path) -> None:
                            "is the disk full?")
 
 
-class GifWriter:
+class Writer:
+    """The interface of the writers: frames in with :meth:`append`, then :meth:`commit` or
+    :meth:`discard`."""
+
+    def append(self, rgb: np.ndarray) -> None:  # pragma: no cover - interface
+        """Encode one (H, W, 3) uint8 frame (an alpha channel is dropped)."""
+        raise NotImplementedError
+
+    def commit(self) -> Path:  # pragma: no cover - interface
+        """Finish, check the output and move it into place; return its path. On a failed check
+        the temporary output is removed and the error raised."""
+        raise NotImplementedError
+
+    def discard(self) -> None:  # pragma: no cover - interface
+        """Remove what was written (ours only); the target is left as it was. Idempotent."""
+        raise NotImplementedError
+
+
+class GifWriter(Writer):
     """Looping GIF, each frame quantised and encoded as it comes with Pillow's per-frame GIF
     encoder (Pillow's own multi-frame save keeps every frame in memory until the end)."""
 
@@ -124,7 +142,7 @@ class GifWriter:
             self.out.discard()
 
 
-class Mp4Writer:
+class Mp4Writer(Writer):
     """H.264 MP4 (yuv420p, CRF 15) through the ffmpeg binary of imageio-ffmpeg, fed raw frames
     on a pipe. The encoder's exit status and the finished file's structure are checked before
     the file is moved into place."""
@@ -145,8 +163,16 @@ class Mp4Writer:
                "-r", fps, "-i", "-", "-an", "-vcodec", "libx264", "-pix_fmt", "yuv420p",
                "-crf", str(self.crf), "-f", "mp4", str(self.out.tmp)]
         self.log = tempfile.TemporaryFile()  # noqa: SIM115 - closed in commit/discard
-        self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
-                                     stderr=self.log)
+        # Hold SIGTERM/SIGHUP/SIGINT until the encoder is ours to kill: an interrupt inside
+        # Popen would leave it running, and it would write the temporary file again.
+        held = {signal.SIGTERM, signal.SIGHUP, signal.SIGINT}
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+        try:
+            self.proc = subprocess.Popen(
+                cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=self.log,
+                preexec_fn=lambda: signal.pthread_sigmask(signal.SIG_SETMASK, old))
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
     def _encoder_message(self) -> str:
         self.log.seek(0)
@@ -193,7 +219,7 @@ class Mp4Writer:
         self.out.discard()
 
 
-class PngWriter:
+class PngWriter(Writer):
     """A folder of ``frame-0000.png``, ... (see :class:`morph.output.OutputFolder`)."""
 
     def __init__(self, path: str | os.PathLike, fps: float, *, inputs: Iterable = (),

@@ -1,0 +1,90 @@
+"""The architecture, checked: imports go only downward through the layers, no module imports
+another's private names, and every public name has a docstring."""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import inspect
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "morph"
+#: Each layer may import from its own and the earlier ones only.
+LAYERS = ["errors", "output", "manifolds", "curves", "mesh", "analysis", "render", "paper", "cli"]
+SUBPACKAGES = ["morph", "morph.manifolds", "morph.curves", "morph.mesh", "morph.analysis",
+               "morph.render", "morph.paper"]
+
+
+def modules():
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(PACKAGE.parent).with_suffix("")
+        name = ".".join(rel.parts)
+        yield name.removesuffix(".__init__"), path
+
+
+def layer(module: str) -> int | None:
+    parts = module.split(".")
+    return LAYERS.index(parts[1]) if len(parts) > 1 and parts[1] in LAYERS else None
+
+
+def imports(module: str, path: Path):
+    """(imported module, names) for every import in the file, relative ones resolved."""
+    tree = ast.parse(path.read_text())
+    package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - node.level + 1]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            yield target, [a.name for a in node.names]
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                yield a.name, []
+
+
+@pytest.mark.parametrize(("module", "path"), list(modules()), ids=[m for m, _ in modules()])
+def test_imports_go_down_the_layers(module, path):
+    mine = layer(module)
+    for target, names in imports(module, path):
+        if not target.startswith("morph"):
+            continue
+        theirs = layer(target)
+        if mine is not None and theirs is not None:
+            assert theirs <= mine, f"{module} (layer {LAYERS[mine]}) imports {target}"
+        if target != module:
+            private = [n for n in names if n.startswith("_") and not n.startswith("__")]
+            assert not private, f"{module} imports private {private} from {target}"
+
+
+@pytest.mark.parametrize("package", SUBPACKAGES)
+def test_public_names_have_docstrings(package):
+    mod = importlib.import_module(package)
+    missing = []
+    for name in mod.__all__:
+        obj = getattr(mod, name)
+        if not (inspect.isclass(obj) or inspect.isfunction(obj)):
+            continue
+        if not inspect.getdoc(obj):
+            missing.append(name)
+        if inspect.isclass(obj):
+            for attr, member in vars(obj).items():
+                if attr.startswith("_") or not callable(member):
+                    continue
+                if not inspect.getdoc(member):
+                    missing.append(f"{name}.{attr}")
+    assert not missing, f"{package}: no docstring for {missing}"
+
+
+def test_package_data_is_declared():
+    from morph import example_keyframes
+
+    for name in ("tube", "starfish"):
+        assert len(example_keyframes(name)) >= 4
+    text = (PACKAGE.parent / "pyproject.toml").read_text()
+    assert '"morph.example_meshes" = "meshes"' in text and '"*/*.ply"' in text
+    assert (PACKAGE / "py.typed").exists()
