@@ -43,6 +43,7 @@ from .mesh import (
     write_mesh,
     write_sequence,
 )
+from .render import Camera, RenderInfo, RenderStyle, render_frames, render_morph, render_still
 
 __version__ = "0.1.0"
 
@@ -84,4 +85,10 @@ __all__ = [
     "ConvergenceError",
     "UnsafeOutputError",
     "EncoderError",
+    "Camera",
+    "RenderStyle",
+    "RenderInfo",
+    "render_morph",
+    "render_frames",
+    "render_still",
 ]

@@ -44,8 +44,8 @@ def test_distance_properties(seed, dim):
     assert abs(shape_distance(b, a, weights=w) - rho) < 1e-12
     assert abs(shape_distance(_similar(a, seed), _similar(b, seed + 1), weights=w) - rho) < 1e-10
     assert shape_distance(a, _similar(a, seed + 2), weights=w) < 1e-7
-    assert abs(shape_distance(a, b, w, kind="partial") - 2 * np.sin(rho / 2)) < 1e-12
-    assert abs(shape_distance(a, b, w, kind="full") - np.sin(rho)) < 1e-12
+    assert abs(shape_distance(a, b, weights=w, kind="partial") - 2 * np.sin(rho / 2)) < 1e-12
+    assert abs(shape_distance(a, b, weights=w, kind="full") - np.sin(rho)) < 1e-12
 
 
 def test_mirror_images_are_not_the_same_shape():
@@ -93,7 +93,8 @@ def test_distance_matrix_matches_pairwise():
     w = rng.uniform(0.5, 2, size=20)
     for kind in ("riemannian", "partial", "full"):
         d = distance_matrix(shapes, weights=w, kind=kind)
-        ref = np.array([[shape_distance(a, b, w, kind) for b in shapes] for a in shapes])
+        ref = np.array([[shape_distance(a, b, weights=w, kind=kind) for b in shapes]
+                        for a in shapes])
         np.testing.assert_allclose(d, ref, atol=1e-12)
         np.testing.assert_array_equal(d, d.T)
         assert np.all(np.diag(d) == 0)
@@ -230,3 +231,25 @@ def test_pose_sets(name):
     m = pca.space
     np.testing.assert_allclose(d[0, 1], m.dist(*m.project(np.stack(verts[:2]))), atol=1e-12)
     assert elapsed < 120  # generous: a sanity bound, the benchmark reports the real figure
+
+
+def test_analysis_takes_what_the_morph_takes_with_the_same_default_weights():
+    """Paths, trimesh meshes and arrays; meshes default to area weights, as `morph info` does."""
+    import trimesh
+
+    from morph import example_keyframes, load_keyframes, vertex_weights
+
+    paths = example_keyframes("starfish")
+    vertices, faces = load_keyframes(paths)
+    area = distance_matrix(vertices, weights=vertex_weights(vertices, faces))
+    np.testing.assert_allclose(distance_matrix(paths), area, atol=1e-14)
+    meshes = [trimesh.Trimesh(v, faces, process=False) for v in vertices]
+    np.testing.assert_allclose(distance_matrix(meshes), area, atol=1e-14)
+    uniform = distance_matrix(vertices)  # plain arrays: classical (uniform) landmarks
+    np.testing.assert_allclose(distance_matrix(paths, weights="uniform"), uniform, atol=1e-14)
+    assert np.abs(area - uniform).max() > 1e-4  # the weights matter: the defaults must agree
+    assert abs(shape_distance(paths[0], paths[1]) - distance_matrix(paths[:2])[0, 1]) < 1e-14
+    fm = frechet_mean(paths)
+    assert fm.converged and fm.mean.shape == vertices[0].shape
+    with pytest.raises(InvalidInputError, match="needs meshes"):
+        distance_matrix(vertices, weights="area")

@@ -12,7 +12,8 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "morph"
 #: Each layer may import from its own and the earlier ones only.
-LAYERS = ["errors", "output", "manifolds", "curves", "mesh", "analysis", "render", "paper", "cli"]
+LAYERS = ["errors", "types", "output", "manifolds", "curves", "mesh", "analysis", "render",
+          "paper", "cli"]
 SUBPACKAGES = ["morph", "morph.manifolds", "morph.curves", "morph.mesh", "morph.analysis",
                "morph.render", "morph.paper"]
 

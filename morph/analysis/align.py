@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..types import ArrayLike, MeshLike, Weights
 from .inputs import as_shapes, shape_space
 
 __all__ = ["align", "Similarity"]
@@ -20,7 +21,7 @@ class Similarity:
     scale: float
     translation: np.ndarray
 
-    def apply(self, x) -> np.ndarray:
+    def apply(self, x: ArrayLike) -> np.ndarray:
         """The transformed points, scale * x @ rotation + translation."""
         return self.scale * np.asarray(x, dtype=float) @ self.rotation + self.translation
 
@@ -33,7 +34,8 @@ class Similarity:
         return h
 
 
-def align(a, b, weights=None, scale: bool = True) -> tuple[np.ndarray, Similarity]:
+def align(a: MeshLike, b: MeshLike, *, weights: Weights = None,
+          scale: bool = True) -> tuple[np.ndarray, Similarity]:
     """Move configuration a onto b by the optimal similarity (weighted least squares).
 
     Rotation: weighted Kabsch, proper only; scale (if ``scale``):

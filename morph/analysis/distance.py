@@ -13,6 +13,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..manifolds import kabsch_from_cross
+from ..types import MeshLike, Shapes, Weights
 from .inputs import as_shapes, shape_space
 
 __all__ = ["shape_distance", "distance_matrix", "DISTANCE_KINDS"]
@@ -30,7 +31,8 @@ def _convert(rho: np.ndarray, kind: str) -> np.ndarray:
     raise InvalidInputError(f"`kind` must be one of {', '.join(DISTANCE_KINDS)}, got {kind!r}")
 
 
-def shape_distance(a, b, weights=None, kind: str = "riemannian") -> float:
+def shape_distance(a: MeshLike, b: MeshLike, *, weights: Weights = None,
+                   kind: str = "riemannian") -> float:
     r"""Distance between the shapes of two configurations (translation, scale and rotation
     removed; proper rotations only, so mirror images are not identified).
 
@@ -43,7 +45,8 @@ def shape_distance(a, b, weights=None, kind: str = "riemannian") -> float:
     return float(_convert(m.dist(m.project(xs[0]), m.project(xs[1])), kind))
 
 
-def distance_matrix(shapes, weights=None, kind: str = "riemannian") -> np.ndarray:
+def distance_matrix(shapes: Shapes, *, weights: Weights = None,
+                    kind: str = "riemannian") -> np.ndarray:
     """Pairwise shape distances, shape (n, n), symmetric with a zero diagonal.
 
     Vectorised: all the cross-covariances Z_a^T W Z_b come from one matrix product (the Gram

@@ -19,6 +19,7 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..manifolds import KendallShapes
 from ..mesh import as_float_array, load_keyframes, vertex_weights
+from ..types import Shapes, Weights
 
 __all__ = ["as_shapes", "shape_space"]
 
@@ -38,7 +39,8 @@ def _points(shape, name: str) -> np.ndarray:
     return x
 
 
-def as_shapes(shapes, weights=None, name: str = "shapes") -> tuple[np.ndarray, np.ndarray | None]:
+def as_shapes(shapes: Shapes, weights: Weights = None,
+              name: str = "shapes") -> tuple[np.ndarray, np.ndarray | None]:
     """Configurations (n, k, m) float64 and the weights to use (None: uniform).
 
     Meshes and paths are loaded and checked for shared connectivity (the error names the file);

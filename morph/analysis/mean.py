@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConvergenceError, InvalidInputError
+from ..types import Shapes, Weights
 from .inputs import as_shapes, shape_space
 
 __all__ = ["frechet_mean", "FrechetMean", "ConvergenceWarning"]
@@ -47,8 +48,8 @@ class FrechetMean:
     variance: float
 
 
-def frechet_mean(shapes, weights=None, *, tol: float = 1e-10, max_iter: int = 200,
-                 on_failure: str = "warn") -> FrechetMean:
+def frechet_mean(shapes: Shapes, *, weights: Weights = None, tol: float = 1e-10,
+                 max_iter: int = 200, on_failure: str = "warn") -> FrechetMean:
     r"""Karcher (Fréchet) mean of shapes: the minimiser of sum_i ρ(μ, z_i)^2.
 
     Gradient descent with unit step, :math:`\mu \leftarrow \operatorname{Exp}_\mu(\frac1n\sum_i

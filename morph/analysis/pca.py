@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..manifolds import KendallShapes
+from ..types import Shapes, Weights
 from .inputs import as_shapes, shape_space
 from .mean import FrechetMean, frechet_mean
 
@@ -68,7 +69,7 @@ class TangentPCA:
         return self.size * z + self.centroid if world else z
 
 
-def tangent_pca(shapes, n_components: int | None = None, weights=None, *,
+def tangent_pca(shapes: Shapes, n_components: int | None = None, *, weights: Weights = None,
                 mean: FrechetMean | None = None) -> TangentPCA:
     """Principal geodesic analysis (linearised): PCA of Log_mean(z_i) in the weighted metric.
 
@@ -78,7 +79,7 @@ def tangent_pca(shapes, n_components: int | None = None, weights=None, *,
     xs, w = as_shapes(shapes, weights)
     n, k, d = xs.shape
     m = shape_space(xs, w)
-    fm = mean or frechet_mean(xs, w)
+    fm = mean or frechet_mean(xs, weights=w)
     logs = m.log(fm.mean, m.project(xs))  # (n, k, d)
     root = np.sqrt(m.weights)[:, None]
     u, sv, vt = np.linalg.svd((logs * root).reshape(n, k * d), full_matrices=False)

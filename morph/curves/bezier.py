@@ -13,6 +13,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..manifolds import Manifold
+from ..types import ArrayLike
 
 __all__ = ["de_casteljau", "de_casteljau_batch", "bernstein_gram"]
 
@@ -37,7 +38,7 @@ def de_casteljau_batch(manifold: Manifold, b: np.ndarray, s: np.ndarray) -> np.n
     return b[:, 0]
 
 
-def de_casteljau(manifold: Manifold, control_points, s):
+def de_casteljau(manifold: Manifold, control_points: ArrayLike, s: ArrayLike) -> np.ndarray:
     """Evaluate a Bézier curve on a manifold by the geodesic de Casteljau algorithm.
 
     Parameters

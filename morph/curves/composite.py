@@ -3,10 +3,13 @@ de Casteljau, and the checks of knot times."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from ..errors import InvalidInputError
 from ..manifolds import Manifold
+from ..types import ArrayLike
 from .bezier import de_casteljau_batch
 
 __all__ = ["PiecewiseBezier", "check_times", "MIN_INTERVAL", "MIN_SPAN", "MAX_TIME"]
@@ -37,7 +40,8 @@ class PiecewiseBezier:
         alpha_i v_i).
     """
 
-    def __init__(self, manifold: Manifold, times, segments, *, closed: bool = False,
+    def __init__(self, manifold: Manifold, times: ArrayLike, segments: Sequence[ArrayLike], *,
+                 closed: bool = False,
                  method: str = "", alpha: np.ndarray | None = None,
                  directions: np.ndarray | None = None):
         self.manifold = manifold
@@ -61,7 +65,7 @@ class PiecewiseBezier:
             pts.append(self.segments[-1][-1])
         return np.stack(pts)
 
-    def segment_index(self, t) -> tuple[np.ndarray, np.ndarray]:
+    def segment_index(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Segment index and local parameter s in [0, 1] of each time (array in, arrays out)."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         t0, t1 = self.times[0], self.times[-1]
@@ -101,7 +105,7 @@ class PiecewiseBezier:
 
 
 
-def check_times(times, n_points: int, closed: bool) -> np.ndarray:
+def check_times(times: ArrayLike | None, n_points: int, closed: bool) -> np.ndarray:
     """Knot times as a float array: default 0, 1, ...; else 1-D, finite, strictly increasing,
     with one entry per point (one more when closed: the time of return to the first point)."""
     nt = n_points + (1 if closed else 0)

@@ -53,6 +53,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..manifolds import Manifold
+from ..types import ArrayLike
 from .composite import PiecewiseBezier, check_times
 from .velocities import VELOCITY_BUILDERS, KnotVelocities, chords
 
@@ -109,12 +110,12 @@ def assemble_segments(manifold: Manifold, p: np.ndarray, times: np.ndarray,
 
 def interpolate(
     manifold: Manifold,
-    points,
+    points: ArrayLike,
     *,
     times: Sequence[float] | np.ndarray | None = None,
     method: str = "optimal",
     closed: bool = False,
-    directions=None,
+    directions: ArrayLike | None = None,
 ) -> PiecewiseBezier:
     """C1 piecewise-Bézier curve through points on a manifold.
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import CutLocusError, InvalidInputError, NotOnManifoldError, SingularShapeError
+from ..types import ArrayLike
 from .base import Manifold, sinc
 
 __all__ = ["KendallShapes", "weighted_kabsch", "kabsch_from_cross"]
@@ -17,7 +18,7 @@ NON_UNIQUE_ROTATION_TOL = 1e-10
 POINT_TOL = 1e-8
 
 
-def weighted_kabsch(a: np.ndarray, b: np.ndarray, w: np.ndarray):
+def weighted_kabsch(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     r"""Proper rotation R that best turns a onto b in the weighted norm (never a reflection).
 
     With :math:`C = A^\top \operatorname{diag}(w) B = U S V^\top`,
@@ -96,7 +97,7 @@ class KendallShapes(Manifold):
     D. G. Kendall, D. Barden, T. K. Carne, H. Le, *Shape and Shape Theory*, Wiley, 1999.
     """
 
-    def __init__(self, n_points: int, ambient_dim: int = 3, weights=None):
+    def __init__(self, n_points: int, ambient_dim: int = 3, *, weights: ArrayLike | None = None):
         if int(n_points) < 3 or int(ambient_dim) < 2:
             raise InvalidInputError(f"KendallShapes needs n_points >= 3 and ambient_dim >= 2, got "
                                     f"{n_points}, {ambient_dim}")

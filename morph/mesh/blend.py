@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..manifolds import Euclidean
+from ..types import ArrayLike, MeshLike, Weights
 from .frames import KeyframeMorph, check_excursion
 
 __all__ = ["VertexBlend", "BLENDS"]
@@ -44,8 +45,9 @@ class VertexBlend(KeyframeMorph):
         The blend weights as a curve in R^K.
     """
 
-    def __init__(self, keyframes: Sequence, faces=None, *, times=None, method: str = "linear",
-                 closed: bool = False, weights="area"):
+    def __init__(self, keyframes: Sequence[MeshLike], faces: ArrayLike | None = None, *,
+                 times: ArrayLike | None = None, method: str = "linear", closed: bool = False,
+                 weights: Weights = "area"):
         if method not in BLENDS:
             raise InvalidInputError(f"`method` must be one of {', '.join(BLENDS)}, got {method!r}")
         super().__init__(keyframes, faces, times=times, closed=closed, weights=weights)
@@ -59,7 +61,7 @@ class VertexBlend(KeyframeMorph):
     def _curve_method(self) -> str:
         return "geodesic" if self.method == "linear" else "optimal"
 
-    def frame_coefficients(self, ts) -> np.ndarray:
+    def frame_coefficients(self, ts: ArrayLike) -> np.ndarray:
         """The blend weights b(t), shape (F, K)."""
         return self.blend_curve(self.check_ts(ts))
 
@@ -68,7 +70,7 @@ class VertexBlend(KeyframeMorph):
         """The keyframes themselves, (K, 3N)."""
         return self.keyframes.reshape(len(self.keyframes), 3 * self.n_vertices)
 
-    def reference_frames(self, ts, chunk: int = 8) -> np.ndarray:
+    def reference_frames(self, ts: ArrayLike, chunk: int = 8) -> np.ndarray:
         """The frames computed the straightforward way: a curve in R^(N×3) through the keyframes
         (the oracle for :meth:`frames`)."""
         ts = self.check_ts(ts)

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 from ..curves import METHODS
 from ..errors import InvalidInputError
+from ..types import ArrayLike, MeshLike
 from .blend import BLENDS, VertexBlend
 from .frames import KeyframeMorph
 from .morph import MeshMorph
@@ -16,8 +18,9 @@ __all__ = ["morph_between", "ALL_METHODS"]
 ALL_METHODS = METHODS + BLENDS
 
 
-def morph_between(keyframes: Sequence, faces=None, *, method: str = "optimal",
-                  pose: str = "interpolate", **options) -> KeyframeMorph:
+def morph_between(keyframes: Sequence[MeshLike], faces: ArrayLike | None = None, *,
+                  method: str = "optimal", pose: str = "interpolate",
+                  **options: Any) -> KeyframeMorph:
     """A :class:`MeshMorph` for a shape-space method, a :class:`VertexBlend` for a blend
     (which has no pose: ``pose`` is then ignored). Other options as for those classes."""
     if method in BLENDS:

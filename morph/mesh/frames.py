@@ -17,10 +17,12 @@ from functools import cached_property
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import DTypeLike
 
 from ..curves import PiecewiseBezier, check_times, interpolate
 from ..errors import InvalidInputError
-from ..manifolds import KendallShapes
+from ..manifolds import KendallShapes, Manifold
+from ..types import ArrayLike, MeshLike, PathLike, Weights
 from .io import as_float_array, load_keyframes, write_sequence
 from .weights import vertex_weights
 
@@ -99,8 +101,9 @@ class KeyframeMorph:
 
     method: str = ""
 
-    def __init__(self, keyframes: Sequence, faces=None, *, times=None, closed: bool = False,
-                 weights="area"):
+    def __init__(self, keyframes: Sequence[MeshLike], faces: ArrayLike | None = None, *,
+                 times: ArrayLike | None = None, closed: bool = False,
+                 weights: Weights = "area"):
         keyframes = list(keyframes)
         vertices, self.faces = load_keyframes(keyframes, faces)
         self.source_paths = tuple(Path(k) for k in keyframes if isinstance(k, str | os.PathLike))
@@ -126,14 +129,15 @@ class KeyframeMorph:
         """Vertex weights of the shape metric (sum 1), computed on first use."""
         return vertex_weights(list(self.keyframes), self.faces, self._weights_option)
 
-    def curve_through(self, points, manifold, method: str | None = None) -> PiecewiseBezier:
+    def curve_through(self, points: ArrayLike, manifold: Manifold,
+                      method: str | None = None) -> PiecewiseBezier:
         """The C1 curve through ``points`` at the keyframe times (this morph's method and
         closure unless ``method`` is given)."""
         return interpolate(manifold, points, times=self.times, method=method or self.method,
                            closed=self.closed)
 
     # -- what a subclass provides --------------------------------------------------------------
-    def frame_coefficients(self, ts: np.ndarray) -> np.ndarray:  # pragma: no cover - interface
+    def frame_coefficients(self, ts: ArrayLike) -> np.ndarray:  # pragma: no cover - interface
         """Rows of the frame GEMM at times ts, shape (F, R): frame f = row f @ frame_matrix."""
         raise NotImplementedError
 
@@ -169,7 +173,7 @@ class KeyframeMorph:
                 f"the number of frames must be in 1..{MAX_FRAMES}, got {n_frames}")
         return np.linspace(self.times[0], self.times[-1], int(n_frames), endpoint=not self.closed)
 
-    def check_ts(self, ts) -> np.ndarray:
+    def check_ts(self, ts: ArrayLike) -> np.ndarray:
         """Times as a 1-D float array (a float gives one time); raise on anything else."""
         ts = as_float_array(ts, "`ts`") if np.size(ts) else np.empty(0)
         ts = np.atleast_1d(ts)
@@ -177,7 +181,7 @@ class KeyframeMorph:
             raise InvalidInputError(f"`ts` must be a 1-D array of times, got shape {ts.shape}")
         return ts
 
-    def frames(self, ts, dtype=np.float64) -> np.ndarray:
+    def frames(self, ts: ArrayLike, dtype: DTypeLike = np.float64) -> np.ndarray:
         """Vertices of the frames at times ts, shape (len(ts), N, 3), in one matrix product.
 
         ``dtype``: float64 (default) or float32. An empty ``ts`` gives an empty array. For more
@@ -199,7 +203,8 @@ class KeyframeMorph:
         """Vertices of the frame at time t, shape (N, 3)."""
         return self.frames(np.array([float(t)]))[0]
 
-    def iter_frames(self, ts, chunk: int = 16, dtype=np.float64) -> Iterator[np.ndarray]:
+    def iter_frames(self, ts: ArrayLike, chunk: int = 16,
+                    dtype: DTypeLike = np.float64) -> Iterator[np.ndarray]:
         """Frames one at a time, computed ``chunk`` at a time: memory does not grow with len(ts)."""
         ts = self.check_ts(ts)
         if isinstance(chunk, bool) or not isinstance(chunk, int | np.integer) or chunk < 1:
@@ -208,11 +213,12 @@ class KeyframeMorph:
         for start in range(0, len(ts), chunk):
             yield from self.frames(ts[start : start + chunk], dtype=dtype)
 
-    def shapes(self, ts) -> np.ndarray:
+    def shapes(self, ts: ArrayLike) -> np.ndarray:
         """Pre-shapes of the frames (centred, unit weighted norm), shape (F, N, 3)."""
         return KendallShapes(self.n_vertices, weights=self.weights).project(self.frames(ts))
 
-    def export(self, directory, n_frames: int | None = None, ts=None, fmt: str = "ply", *,
+    def export(self, directory: PathLike, n_frames: int | None = None,
+               ts: ArrayLike | None = None, fmt: str = "ply", *,
                force: bool = False) -> list[Path]:
         """Write the mesh sequence (frames with the keyframes' faces) as PLY or OBJ files
         ``frame-0000.ply``, ... (see :func:`~morph.mesh.io.write_sequence`: a previous sequence in

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..errors import InvalidInputError, KeyframeError
 from ..output import AtomicFile, OutputFolder
+from ..types import ArrayLike, MeshLike
 
 __all__ = ["load_keyframes", "load_mesh", "write_mesh", "write_sequence", "as_float_array",
            "example_keyframes", "EXAMPLE_SETS", "MESH_SUFFIXES"]
@@ -86,7 +87,8 @@ def _as_arrays(item, faces, label: str) -> tuple[np.ndarray, np.ndarray | None]:
     return as_float_array(item, label, KeyframeError), None
 
 
-def as_float_array(item, label: str, error=InvalidInputError) -> np.ndarray:
+def as_float_array(item: ArrayLike, label: str,
+                   error: type[Exception] = InvalidInputError) -> np.ndarray:
     """A real numeric array as float64; raise ``error`` (naming ``label``) on complex, boolean,
     object or string data, or on an empty array."""
     try:
@@ -102,7 +104,7 @@ def as_float_array(item, label: str, error=InvalidInputError) -> np.ndarray:
 
 
 def load_keyframes(
-    keyframes: Iterable, faces=None
+    keyframes: Iterable[MeshLike], faces: ArrayLike | None = None
 ) -> tuple[list[np.ndarray], np.ndarray]:
     """Keyframe vertex arrays and their shared faces, checked.
 

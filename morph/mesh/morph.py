@@ -33,6 +33,7 @@ import numpy as np
 from ..curves import METHODS
 from ..errors import CutLocusError, InvalidInputError, KeyframeError
 from ..manifolds import SO3, Euclidean, KendallShapes, KeyframeSpan
+from ..types import ArrayLike, MeshLike, Weights
 from .frames import KeyframeMorph, check_excursion
 
 __all__ = ["MeshMorph", "POSES"]
@@ -107,13 +108,13 @@ class MeshMorph(KeyframeMorph):
 
     def __init__(
         self,
-        keyframes: Sequence,
-        faces=None,
+        keyframes: Sequence[MeshLike],
+        faces: ArrayLike | None = None,
         *,
-        times=None,
+        times: ArrayLike | None = None,
         method: str = "optimal",
         closed: bool = False,
-        weights="area",
+        weights: Weights = "area",
         pose: str = "interpolate",
     ):
         if method not in METHODS:
@@ -171,17 +172,17 @@ class MeshMorph(KeyframeMorph):
 
 
     # -- evaluation --------------------------------------------------------------------------
-    def shape_coefficients(self, ts) -> np.ndarray:
+    def shape_coefficients(self, ts: ArrayLike) -> np.ndarray:
         """Gauge-fixed pre-shapes Z(t) as span coefficients, shape (F, 3K, 3)."""
         a = self.shape_curve(ts)
         r, _ = self.span.kabsch(a, self.reference_curve(ts))
         return a @ r
 
-    def shapes(self, ts) -> np.ndarray:
+    def shapes(self, ts: ArrayLike) -> np.ndarray:
         """Pre-shapes Z(t) of the frames (centred, unit weighted norm), shape (F, N, 3)."""
         return self.span.vertices(self.shape_coefficients(self.check_ts(ts)))
 
-    def pose_at(self, ts) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def pose_at(self, ts: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Size (F,), orientation (F, 3, 3) and centroid (F, 3) at each time."""
         size = np.exp(self.log_size_curve(ts)[:, 0])
         if self.pose == "interpolate":
@@ -190,7 +191,7 @@ class MeshMorph(KeyframeMorph):
         return size, np.broadcast_to(self.orientations[0], (f, 3, 3)), np.broadcast_to(
             self.centroids[0], (f, 3))
 
-    def frame_coefficients(self, ts) -> np.ndarray:
+    def frame_coefficients(self, ts: ArrayLike) -> np.ndarray:
         """Rows of the frame GEMM, shape (F, 9K + 3): s(t) Z(t) O(t) as span coefficients, then
         the centroid c(t)."""
         ts = self.check_ts(ts)
@@ -241,7 +242,7 @@ class MeshMorph(KeyframeMorph):
             out[:, :, c] = b[:, :, c] @ keyframe_rows + rows[:, n_coef + c : n_coef + c + 1]
         return out
 
-    def reference_frames(self, ts, chunk: int = 8) -> np.ndarray:
+    def reference_frames(self, ts: ArrayLike, chunk: int = 8) -> np.ndarray:
         """The frames computed the straightforward way, on full vertex arrays.
 
         Same construction but with no span trick: the shape curve is built and evaluated with

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..types import Weights
 
 __all__ = ["vertex_weights", "vertex_areas"]
 
@@ -44,7 +45,8 @@ def _unit_areas(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, fl
     return np.nan_to_num(areas, nan=0.0, posinf=0.0, neginf=0.0), scale
 
 
-def vertex_weights(keyframes: list[np.ndarray], faces: np.ndarray, weights="area") -> np.ndarray:
+def vertex_weights(keyframes: list[np.ndarray], faces: np.ndarray,
+                   weights: Weights = "area") -> np.ndarray:
     r"""One fixed weight vector for all keyframes, normalised to sum to 1.
 
     ``"area"``: each keyframe's lumped vertex areas :math:`a^{(j)}` (libigl's Voronoi mass

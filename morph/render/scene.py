@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..mesh import KeyframeMorph
 from ..output import AtomicFile
 from .writers import Mp4Writer, open_writer, output_kind
 
@@ -126,7 +127,7 @@ class RenderStyle:
 MIN_SIZE, MAX_SIZE = 16, 8192
 
 
-def check_color(value, name: str = "color") -> None:
+def check_color(value: object, name: str = "color") -> None:
     """Raise :class:`InvalidInputError` unless pyvista understands the colour."""
     import pyvista as pv
 
@@ -326,12 +327,12 @@ def render_frames(
 
 
 def render_morph(
-    morph,
+    morph: KeyframeMorph,
     out: str | os.PathLike,
     *,
     n_frames: int = 72,
     fps: float = 24.0,
-    compare=None,
+    compare: KeyframeMorph | None = None,
     camera: Camera | None = None,
     style: RenderStyle | None = None,
     quiet: bool = False,

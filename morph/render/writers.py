@@ -245,7 +245,7 @@ class PngWriter(Writer):
 
 
 def open_writer(path: str | os.PathLike, fps: float, *, inputs: Iterable = (),
-                force: bool = False):
+                force: bool = False) -> Writer:
     """The writer for ``path`` by its extension: ``.gif``, ``.mp4``, else a PNG folder.
 
     Opening it checks the target (and creates the temporary file or folder), so call it before
