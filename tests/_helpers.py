@@ -6,13 +6,20 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from morph import SO3, Euclidean, KendallShapes, KeyframeSpan, Sphere
+from morph.manifolds import SPD, Power
 
 
 def random_points(manifold, rng: np.random.Generator, n: int, spread: float = 1.0) -> np.ndarray:
     """n points of the manifold, each a random step (of size ~spread) from the previous one."""
     if isinstance(manifold, Euclidean):
         return np.cumsum(rng.normal(size=(n,) + manifold.point_shape) * spread, axis=0)
-    if isinstance(manifold, Sphere):
+    if isinstance(manifold, Power):  # independent walks in each component
+        parts = [random_points(manifold.manifold, rng, n, spread) for _ in range(manifold.count)]
+        return np.stack(parts, axis=1)
+    if isinstance(manifold, SPD):
+        a = rng.normal(size=manifold.point_shape)
+        pts = [manifold.exp(np.eye(manifold.n), (a + a.T) / 4)]
+    elif isinstance(manifold, Sphere):
         x = rng.normal(size=manifold.point_shape)
         pts = [x / np.linalg.norm(x)]
     elif isinstance(manifold, SO3):
@@ -73,4 +80,8 @@ MANIFOLDS = {
     "Kendall3D": KendallShapes(6),
     "Kendall3Dw": KendallShapes(7, weights=np.linspace(0.5, 2.0, 7)),
     "KeyframeSpan": _span(),
+    "SPD3": SPD(3),
+    "PowerSO3": Power(SO3(), 4),
+    "PowerSPD": Power(SPD(3), 3),
+    "PowerKendall": Power(KendallShapes(5, ambient_dim=2), 2),
 }

@@ -65,7 +65,8 @@ def test_small_distances_are_accurate(m):
         # relative accuracy, up to the rounding of the coordinates themselves (|x| ~ 1)
         assert abs(m.dist(x, y) - eps) <= 1e-6 * eps + 1e-15
         np.testing.assert_allclose(m.log(x, y), v, atol=1e-6 * eps + 1e-15)
-        assert m.dist(m.exp(x, m.log(x, y)), y) <= 1e-15
+        # up to the rounding of the coordinates (SPD matrices have entries beyond 1)
+        assert m.dist(m.exp(x, m.log(x, y)), y) <= 1e-15 * max(1.0, float(np.abs(x).max()))
 
 
 @pytest.mark.parametrize("m", SPACES, ids=IDS)
