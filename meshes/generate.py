@@ -1,6 +1,6 @@
 """Generate the example keyframe sets in this folder (reproducible: no randomness, fixed sizes).
 
-    python meshes/generate.py
+    python meshes/generate.py [SET ...]
 
 Two procedurally built meshes, posed into keyframes with libigl's ARAP (as-rigid-as-possible)
 deformation driven by a handful of handle vertices:
@@ -8,6 +8,9 @@ deformation driven by a handful of handle vertices:
 - ``tube/``: a capped tube (3,074 vertices) that bends into an arc, an S and a twist.
 - ``starfish/``: a five-armed star (2,562 vertices) whose arms lift and curl, while the whole
   body also travels, grows and turns by 110 degrees between keyframes (330 degrees in all).
+- ``limb/``: an articulated limb (a tube with two joints, 3,074 vertices) that folds and
+  unfolds: the articulated motion of the deformation space. ``limb_pose(tau)`` gives the pose
+  at any phase, so benchmarks can compare morphs with the true in-betweens.
 
 All keyframes of a set share vertex order and faces. Files are binary PLY, y up.
 """
@@ -56,13 +59,15 @@ def starfish(arms: int = 5):
     return v, np.asarray(sphere.faces, dtype=np.int64)
 
 
-def arap(v, f, handles, targets, iterations: int = 60):
-    """ARAP deformation of (v, f) moving the handle vertices to targets."""
+def arap(v, f, handles, targets, iterations: int = 60, start=None):
+    """ARAP deformation of (v, f) moving the handle vertices to targets, from ``start``
+    (default: the rest mesh)."""
     data = igl.ARAPData()
     data.max_iter = iterations
     b = np.asarray(handles, dtype=np.int32)
     igl.arap_precomputation(v, f, 3, b, data)
-    return igl.arap_solve(np.asarray(targets, dtype=float), data, v.copy())
+    start = v.copy() if start is None else np.ascontiguousarray(start, dtype=float)
+    return igl.arap_solve(np.asarray(targets, dtype=float), data, start)
 
 
 def tube_keyframes():
@@ -133,6 +138,48 @@ def starfish_keyframes():
     return keys, f
 
 
+#: The limb's joint angles (radians) at phase tau in [0, 1]: both joints fold and unfold.
+def limb_angles(tau: float) -> tuple[float, float]:
+    return 1.9 * np.sin(np.pi * tau) ** 2, 1.4 * np.sin(1.5 * np.pi * tau)
+
+
+def limb_pose(tau: float, v=None, f=None):
+    """The limb at phase tau: ARAP with rigid handle rings on each segment of a two-joint tube
+    (joints at z = 1 and z = 2), turned about the y axis by the joint angles."""
+    if v is None:
+        v, f = capped_tube(n_around=32, n_along=96, radius=0.18, length=3.0)
+    a1, a2 = limb_angles(tau)
+    z = v[:, 2]
+    rings = {zc: np.flatnonzero(np.abs(z - z[np.argmin(np.abs(z - zc))]) < 1e-9)
+             for zc in (0.0, 0.7, 1.3, 1.7, 2.3, 3.0)}
+    r1 = Rotation.from_rotvec([0, a1, 0])
+    r2 = r1 * Rotation.from_rotvec([0, a2, 0])
+    j1 = np.array([0, 0, 1.0])
+    j2 = j1 + r1.apply([0, 0, 1.0])
+    def segments(p):  # each segment moved rigidly: the base, the middle, the end
+        return [p, r1.apply(p - [0, 0, 1.0]) + j1, r2.apply(p - [0, 0, 2.0]) + j2]
+
+    handles = np.concatenate(list(rings.values()))
+    seg = np.searchsorted([1.0, 2.0], v[handles, 2])
+    targets = np.choose(seg[:, None], segments(v[handles]))
+    # Start ARAP from a smooth skinning of the three rigid segments (from the rest mesh, large
+    # turns fall into folded local minima).
+    w1 = np.clip((z - 0.7) / 0.6, 0, 1)
+    w2 = np.clip((z - 1.7) / 0.6, 0, 1)
+    base, middle, end = segments(v)
+    start = (1 - w1)[:, None] * base + (w1 - w2)[:, None] * middle + w2[:, None] * end
+    return arap(v, f, handles, targets, start=start), f
+
+
+#: Phases of the limb's keyframes.
+LIMB_TIMES = (0.0, 0.25, 0.5, 0.75, 1.0)
+
+
+def limb_keyframes():
+    keys = [limb_pose(tau)[0] for tau in LIMB_TIMES]
+    return keys, limb_pose(0.0)[1]
+
+
 #: Built z-up, written y-up (the OBJ convention, the renderer's default): (x, y, z) -> (x, z, -y).
 Y_UP = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])
 
@@ -148,9 +195,14 @@ def write(name: str, keys, faces) -> None:
     print(f"{name}: {len(keys)} keyframes, {len(keys[0])} vertices, {len(faces)} faces")
 
 
-def main() -> None:
-    write("tube", *tube_keyframes())
-    write("starfish", *starfish_keyframes())
+SETS = {"tube": tube_keyframes, "starfish": starfish_keyframes, "limb": limb_keyframes}
+
+
+def main(names=None) -> None:
+    import sys
+
+    for name in names or sys.argv[1:] or SETS:
+        write(name, *SETS[name]())
 
 
 if __name__ == "__main__":

@@ -18,7 +18,9 @@ def random_points(manifold, rng: np.random.Generator, n: int, spread: float = 1.
         return np.stack(parts, axis=1)
     if isinstance(manifold, SPD):
         a = rng.normal(size=manifold.point_shape)
-        pts = [manifold.exp(np.eye(manifold.n), (a + a.T) / 4)]
+        # flat metric: start well inside the cone, so that steps of ~1 stay in it
+        start = 4 * np.eye(manifold.n) if manifold.metric == "euclidean" else np.eye(manifold.n)
+        pts = [manifold.exp(start, (a + a.T) / 4)]
     elif isinstance(manifold, Sphere):
         x = rng.normal(size=manifold.point_shape)
         pts = [x / np.linalg.norm(x)]
@@ -83,5 +85,6 @@ MANIFOLDS = {
     "SPD3": SPD(3),
     "PowerSO3": Power(SO3(), 4),
     "PowerSPD": Power(SPD(3), 3),
+    "SPD3flat": SPD(3, metric="euclidean"),
     "PowerKendall": Power(KendallShapes(5, ambient_dim=2), 2),
 }

@@ -72,3 +72,25 @@ def pose_paths(name: str) -> list[Path]:
     if not paths:
         pytest.skip(f"shared pose set {name!r} not found at {folder}")
     return paths
+
+
+def bend_at_joint(v: np.ndarray, angle: float, joint: float = 1.0, width: float = 1.2):
+    """Bend a tube along z at a joint: above z = joint it turns about the y axis by ``angle``,
+    the turn spread smoothly over a band of ``width`` (an elbow, not a uniform arc)."""
+    z = v[:, 2]
+    s = np.clip((z - (joint - width / 2)) / width, 0, 1)
+    s = s * s * (3 - 2 * s)  # smoothstep
+    # each slice turns by angle * s about the axis through (0, 0, z_s) of the band's start
+    out = v.copy()
+    base = joint - width / 2
+    theta = angle * s
+    # arc through the band, then straight: integrate the direction along z
+    zs = np.linspace(0, 2, 2001)
+    ss = np.clip((zs - base) / width, 0, 1)
+    th = angle * ss * ss * (3 - 2 * ss)
+    spine_x = np.concatenate([[0], np.cumsum(np.sin(th[1:]) * np.diff(zs))])
+    spine_z = np.concatenate([[0], np.cumsum(np.cos(th[1:]) * np.diff(zs))])
+    cx, cz = np.interp(z, zs, spine_x), np.interp(z, zs, spine_z)
+    out[:, 0] = cx + v[:, 0] * np.cos(theta)
+    out[:, 2] = cz - v[:, 0] * np.sin(theta)
+    return out

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import CutLocusError, NotOnManifoldError
-from .base import Manifold, sinc
+from .base import Manifold
 
 __all__ = ["SO3", "hat", "rotvec_to_matrix", "matrix_to_rotvec"]
 
@@ -27,11 +27,17 @@ def hat(w: np.ndarray) -> np.ndarray:
 
 def rotvec_to_matrix(w: np.ndarray) -> np.ndarray:
     r"""Rodrigues' formula :math:`I + \operatorname{sinc}\theta\,[w] + \tfrac12
-    \operatorname{sinc}^2(\theta/2)\,[w]^2`, stable at theta = 0. Shape (..., 3) -> (..., 3, 3)."""
+    \operatorname{sinc}^2(\theta/2)\,[w]^2`, stable at theta = 0. Shape (..., 3) -> (..., 3, 3).
+
+    Evaluated by scipy's ``Rotation`` (compiled, with its own small-angle series).
+    """
+    from scipy.spatial.transform import Rotation
+
     w = np.asarray(w, dtype=float)
-    theta = np.linalg.norm(w, axis=-1)[..., None, None]
-    k = hat(w)
-    return np.eye(3) + sinc(theta) * k + 0.5 * sinc(theta / 2.0) ** 2 * (k @ k)
+    flat = w.reshape(-1, 3)
+    if len(flat) == 0:
+        return np.zeros(w.shape[:-1] + (3, 3))
+    return Rotation.from_rotvec(flat).as_matrix().reshape(w.shape[:-1] + (3, 3))
 
 
 def _matrix_to_quat(r: np.ndarray) -> np.ndarray:

@@ -1,13 +1,22 @@
-"""Symmetric positive definite matrices SPD(n) with the log-Euclidean metric.
+"""Symmetric positive definite matrices SPD(n): the log-Euclidean metric, or the flat one.
 
-Why log-Euclidean (Arsigny, Fillard, Pennec & Ayache 2007) rather than affine-invariant: the
-matrix logarithm maps SPD(n) isometrically onto the flat space of symmetric matrices, so Exp,
-Log, geodesics and transport are closed forms (one batched ``eigh`` each), de Casteljau is the
-Euclidean one in log coordinates, and the "optimal" curve is exactly the natural cubic spline of
-log S: truly the least-acceleration C1 interpolant for this metric. It is invariant under
-similarity (S -> R S R^T) and inversion, and a scaling s I has log S = log(s) I, so sizes are
-interpolated geometrically, as the Kendall morph's log-size curve does. The affine-invariant
-metric differs only at second order near the identity, where mesh stretches live.
+Two metrics, both flat, both with closed-form Exp, Log, geodesics and transport:
+
+``"log-euclidean"`` (default; Arsigny, Fillard, Pennec & Ayache 2007)
+    The matrix logarithm maps SPD(n) isometrically onto the symmetric matrices: complete (every
+    geodesic stays positive definite), invariant under similarity S -> R S R^T and inversion,
+    and a scaling s I has log S = log(s) I, so scales are interpolated geometrically. Chosen over
+    the affine-invariant metric because everything is one batched ``eigh`` and the "optimal"
+    curve is exactly the natural cubic spline of log S (the affine-invariant metric is curved,
+    and agrees to second order near the identity anyway).
+``"euclidean"``
+    The Frobenius metric of the symmetric matrices restricted to the cone: geodesics are
+    straight segments (which stay positive definite, the cone being convex), Exp_S V = S + V.
+    The mesh morph's deformation space uses it for the per-face stretches: measured on tubes
+    bent by 90-144°, it keeps the in-betweens' edge lengths within 0.1-0.6% of the keyframes'
+    blend where the log-Euclidean metric, whose geometric means shorten compressed edges, is off
+    by 0.6-3.9% (benchmarks/RESULTS.md). A C1 curve of control points outside the cone can
+    leave it: the morph checks its control points.
 """
 
 from __future__ import annotations
@@ -19,6 +28,7 @@ from .base import Manifold
 
 __all__ = ["SPD", "sym_log", "sym_exp"]
 
+METRICS = ("log-euclidean", "euclidean")
 #: Relative tolerance on symmetry, and the smallest eigenvalue relative to the largest.
 POINT_TOL = 1e-8
 MIN_EIGENVALUE = 1e-12
@@ -37,9 +47,10 @@ def sym_exp(v: np.ndarray) -> np.ndarray:
 
 
 class SPD(Manifold):
-    r"""SPD(n) with the log-Euclidean metric; tangent vectors in log coordinates.
+    r"""SPD(n) with the log-Euclidean (default) or the Euclidean metric.
 
-    A tangent vector at S is represented by the symmetric matrix V it adds to log S:
+    Log-Euclidean: a tangent vector at S is represented by the symmetric matrix V it adds to
+    log S:
 
     .. math::
 
@@ -47,12 +58,14 @@ class SPD(Manifold):
         \operatorname{Log}_S T = \log T - \log S, \qquad
         \langle U, V\rangle = \operatorname{tr}(U V), \qquad d(S, T) = \|\log T - \log S\|_F,
 
-    and transport is the identity (the space is flat in these coordinates).
+    and transport is the identity (the space is flat in these coordinates). Euclidean:
+    Exp_S V = S + V, Log_S T = T - S, the Frobenius inner product, transport the identity.
 
     Parameters
     ----------
     n : int
         Size of the matrices.
+    metric : {"log-euclidean", "euclidean"}, default: "log-euclidean"
 
     References
     ----------
@@ -68,24 +81,35 @@ class SPD(Manifold):
            [0., 2.]])
     """
 
-    def __init__(self, n: int):
+    def __init__(self, n: int, metric: str = "log-euclidean"):
         if int(n) < 1:
             raise InvalidInputError(f"SPD needs n >= 1, got {n}")
-        self.n = int(n)
+        if metric not in METRICS:
+            raise InvalidInputError(f"`metric` must be one of {', '.join(METRICS)}, got "
+                                    f"{metric!r}")
+        self.n, self.metric = int(n), metric
+        self._flat = metric == "euclidean"
         self.point_shape = (self.n, self.n)
         self.tangent_shape = (self.n, self.n)
         self.dim = self.n * (self.n + 1) // 2
 
     def __repr__(self) -> str:
-        return f"SPD({self.n})"
+        return f"SPD({self.n})" if not self._flat else f"SPD({self.n}, metric='euclidean')"
 
     def exp(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
+        if self._flat:
+            return np.asarray(x, dtype=float) + np.asarray(v, dtype=float)
         return sym_exp(sym_log(np.asarray(x, dtype=float)) + np.asarray(v, dtype=float))
 
     def log(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        if self._flat:
+            return np.asarray(y, dtype=float) - np.asarray(x, dtype=float)
         return sym_log(np.asarray(y, dtype=float)) - sym_log(np.asarray(x, dtype=float))
 
     def geodesic(self, x: np.ndarray, y: np.ndarray, t: float | np.ndarray) -> np.ndarray:
+        if self._flat:
+            x = np.asarray(x, dtype=float)
+            return x + self._times_to_point(t) * (np.asarray(y, dtype=float) - x)
         lx = sym_log(np.asarray(x, dtype=float))
         ly = sym_log(np.asarray(y, dtype=float))
         return sym_exp(lx + self._times_to_point(t) * (ly - lx))

@@ -196,6 +196,10 @@ class KeyframeMorph:
             raise InvalidInputError(
                 f"{len(ts)} frames of {self.n_vertices} vertices need {need / 2**30:.1f} GiB, "
                 "more than this machine's memory; use iter_frames to stream them")
+        return self._compute_frames(ts, dtype)
+
+    def _compute_frames(self, ts: np.ndarray, dtype: np.dtype) -> np.ndarray:
+        """Frames at checked times: the GEMM of coefficient rows and the frame matrix."""
         rows = self.frame_coefficients(ts).astype(dtype, copy=False)
         return self._frames_from_rows(rows, dtype)
 

@@ -34,11 +34,15 @@ from ..curves import METHODS
 from ..errors import CutLocusError, InvalidInputError, KeyframeError
 from ..manifolds import SO3, Euclidean, KendallShapes, KeyframeSpan
 from ..types import ArrayLike, MeshLike, Weights
+from .deformation import DeformationField
 from .frames import KeyframeMorph, check_excursion
 
-__all__ = ["MeshMorph", "POSES"]
+__all__ = ["MeshMorph", "POSES", "SPACES"]
 
 POSES = ("interpolate", "fixed")
+#: The shape spaces: Kendall's (global similarity removed) and the deformation space (per-face
+#: rotations and stretches, for articulated motion).
+SPACES = ("kendall", "deformation")
 #: A pose curve that leaves the keyframes' range by more than this factor (sizes) or this many
 #: extents (positions) is an error: it happens with very uneven keyframe times.
 MAX_EXCURSION = 10.0
@@ -116,6 +120,7 @@ class MeshMorph(KeyframeMorph):
         closed: bool = False,
         weights: Weights = "area",
         pose: str = "interpolate",
+        space: str = "kendall",
     ):
         if method not in METHODS:
             raise InvalidInputError(
@@ -123,8 +128,10 @@ class MeshMorph(KeyframeMorph):
                 "blends 'linear' and 'vertex-spline' are VertexBlend)")
         if pose not in POSES:
             raise InvalidInputError(f"`pose` must be one of {', '.join(POSES)}, got {pose!r}")
+        if space not in SPACES:
+            raise InvalidInputError(f"`space` must be one of {', '.join(SPACES)}, got {space!r}")
         super().__init__(keyframes, faces, times=times, closed=closed, weights=weights)
-        self.method, self.pose = method, pose
+        self.method, self.pose, self.space = method, pose, space
         k, n, _ = self.keyframes.shape
         full = KendallShapes(n, weights=self.weights)
         self.centroids = full.centroid(self.keyframes)
@@ -132,7 +139,20 @@ class MeshMorph(KeyframeMorph):
         self.sizes = full.centroid_size(centred)
         aligned, self.orientations = _align_in_sequence(centred / self.sizes[:, None, None], full)
         self.aligned_preshapes = aligned
-        self.span = KeyframeSpan(aligned, self.weights)
+        if space == "deformation":
+            self.deformation = DeformationField(
+                aligned * self.sizes[:, None, None], self.faces, self.curve_through,
+                [p.name for p in self.source_paths] or None)
+        else:
+            self._build_shape_curves()
+        if self.pose == "interpolate":
+            self._build_pose_curves()
+
+    def _build_shape_curves(self) -> None:
+        """The Kendall space's curves: the shape curve on the span, its gauge reference, and
+        the log-size curve."""
+        k = len(self.keyframes)
+        self.span = KeyframeSpan(self.aligned_preshapes, self.weights)
         coeffs = np.stack([self.span.keyframe(j) for j in range(k)])
         try:
             self.shape_curve = self.curve_through(coeffs, self.span)
@@ -149,51 +169,71 @@ class MeshMorph(KeyframeMorph):
             self.log_size_curve,
             lambda x: np.exp(np.maximum(x[:, 0] - hi, lo - x[:, 0])), MAX_EXCURSION,
             "the size (relative to the keyframes' range)", "method 'geodesic'")
-        if self.pose == "interpolate":
-            self.centroid_curve = self.curve_through(self.centroids, Euclidean(3))
-            # In units of the largest size (coordinates may be ~1e200: no squares of them).
-            unit = float(self.sizes.max())
-            box_lo, box_hi = self.centroids.min(axis=0) / unit, self.centroids.max(axis=0) / unit
-            reach = float(np.linalg.norm(box_hi - box_lo)) + 1.0
-            check_excursion(
-                self.centroid_curve,
-                lambda c: np.linalg.norm(np.maximum(c / unit - box_hi, 0)
-                                         + np.maximum(box_lo - c / unit, 0), axis=1) / reach,
-                MAX_EXCURSION,
-                "the position (outside the keyframes' positions, relative to their extent)",
-                "method 'geodesic'")
-            try:
-                self.orientation_curve = self.curve_through(self.orientations, SO3())
-            except CutLocusError:
-                raise KeyframeError(
-                    "two consecutive keyframes are turned by a half-turn relative to each other: "
-                    "the direction of turning is ambiguous; add a keyframe in between or use "
-                    "pose='fixed'") from None
 
+    def _build_pose_curves(self) -> None:
+        """C1 curves of the keyframes' centroids (R^3) and orientations (SO(3))."""
+        self.centroid_curve = self.curve_through(self.centroids, Euclidean(3))
+        # In units of the largest size (coordinates may be ~1e200: no squares of them).
+        unit = float(self.sizes.max())
+        box_lo, box_hi = self.centroids.min(axis=0) / unit, self.centroids.max(axis=0) / unit
+        reach = float(np.linalg.norm(box_hi - box_lo)) + 1.0
+        check_excursion(
+            self.centroid_curve,
+            lambda c: np.linalg.norm(np.maximum(c / unit - box_hi, 0)
+                                     + np.maximum(box_lo - c / unit, 0), axis=1) / reach,
+            MAX_EXCURSION,
+            "the position (outside the keyframes' positions, relative to their extent)",
+            "method 'geodesic'")
+        try:
+            self.orientation_curve = self.curve_through(self.orientations, SO3())
+        except CutLocusError:
+            raise KeyframeError(
+                "two consecutive keyframes are turned by a half-turn relative to each other: "
+                "the direction of turning is ambiguous; add a keyframe in between or use "
+                "pose='fixed'") from None
 
     # -- evaluation --------------------------------------------------------------------------
     def shape_coefficients(self, ts: ArrayLike) -> np.ndarray:
-        """Gauge-fixed pre-shapes Z(t) as span coefficients, shape (F, 3K, 3)."""
+        """Gauge-fixed pre-shapes Z(t) as span coefficients, shape (F, 3K, 3) (Kendall space)."""
+        self._needs_kendall("shape_coefficients")
         a = self.shape_curve(ts)
         r, _ = self.span.kabsch(a, self.reference_curve(ts))
         return a @ r
 
+    def _needs_kendall(self, what: str) -> None:
+        if self.space != "kendall":
+            raise InvalidInputError(f"`{what}` exists in the Kendall space only (this morph's "
+                                    f"space is {self.space!r})")
+
     def shapes(self, ts: ArrayLike) -> np.ndarray:
         """Pre-shapes Z(t) of the frames (centred, unit weighted norm), shape (F, N, 3)."""
+        if self.space != "kendall":
+            return super().shapes(ts)
         return self.span.vertices(self.shape_coefficients(self.check_ts(ts)))
 
     def pose_at(self, ts: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Size (F,), orientation (F, 3, 3) and centroid (F, 3) at each time."""
-        size = np.exp(self.log_size_curve(ts)[:, 0])
+        """Size (F,), orientation (F, 3, 3) and centroid (F, 3) at each time. In the deformation
+        space the size is 1: the stretches carry it."""
+        ts = self.check_ts(ts)
+        f = len(ts)
+        size = (np.ones(f) if self.space == "deformation"
+                else np.exp(self.log_size_curve(ts)[:, 0]))
         if self.pose == "interpolate":
             return size, self.orientation_curve(ts), self.centroid_curve(ts)
-        f = len(ts)
         return size, np.broadcast_to(self.orientations[0], (f, 3, 3)), np.broadcast_to(
             self.centroids[0], (f, 3))
+
+    def _compute_frames(self, ts: np.ndarray, dtype: np.dtype) -> np.ndarray:
+        if self.space == "kendall":
+            return super()._compute_frames(ts, dtype)
+        _, rot, centre = self.pose_at(ts)
+        local = self.deformation.vertices(ts)
+        return (centre[:, None, :] + local @ rot).astype(dtype, copy=False)
 
     def frame_coefficients(self, ts: ArrayLike) -> np.ndarray:
         """Rows of the frame GEMM, shape (F, 9K + 3): s(t) Z(t) O(t) as span coefficients, then
         the centroid c(t)."""
+        self._needs_kendall("frame_coefficients")
         ts = self.check_ts(ts)
         z = self.shape_coefficients(ts)
         size, rot, centre = self.pose_at(ts)
@@ -251,6 +291,7 @@ class MeshMorph(KeyframeMorph):
         de Casteljau step: slow, and the oracle for the fast path. Evaluated ``chunk`` frames at
         a time to bound memory.
         """
+        self._needs_kendall("reference_frames")
         ts = self.check_ts(ts)
         n = self.n_vertices
         full = KendallShapes(n, weights=self.weights)
@@ -269,4 +310,4 @@ class MeshMorph(KeyframeMorph):
     def __repr__(self) -> str:
         k, n, _ = self.keyframes.shape
         return (f"MeshMorph({k} keyframes, {n} vertices, method={self.method!r}, "
-                f"pose={self.pose!r}{', closed' if self.closed else ''})")
+                f"space={self.space!r}, pose={self.pose!r}{', closed' if self.closed else ''})")

@@ -1,0 +1,190 @@
+"""The deformation space: per-face rotations and stretches, C1 in time, back to vertices.
+
+Kendall's space quotients only the global similarity: limbs of an articulated motion still blend
+like vertex positions. Here each face f of keyframe j carries its deformation gradient from a
+reference mesh X0,
+
+    D_jf = B(X_j)_f B(X0)_f^{-1},      B(X)_f = [v2 - v1, v3 - v1, n / sqrt(|n|)]
+
+(n the unnormalised normal; Sumner & Popović's scaling keeps B invertible and scale-consistent),
+split by the polar decomposition D = R S into a rotation R ∈ SO(3) and a stretch S ∈ SPD(3).
+The C1 curves of the R's and S's through the keyframes run on the power manifolds SO(3)^F and
+SPD(3)^F (all faces at once; the stretches with the flat metric) with the morph's method. A frame is the mesh whose gradients best
+match D(t) applied to the reference's, in the area-weighted least-squares sense,
+
+    min_x  sum_f a_f || grad_f x - D_f(t) grad_f X0 ||^2,
+
+one sparse Poisson system (G^T A G) x = G^T A g(t) with libigl's gradient operator G, factorised
+once (scipy's SuperLU); all frames asked for at once are one multi-right-hand-side solve. The
+stretches carry scale (a keyframe scaled by s has S = s I), so the frames have their own size:
+a bending limb keeps its length instead of shrinking with a size curve.
+
+The system fixes the mesh only up to a translation per connected component: one vertex per
+component is pinned and each component is then moved so that its mean follows a C1 curve
+through the keyframes' component means (a vertex no face uses is a component of its own).
+
+References
+----------
+R. W. Sumner, J. Popović, *Deformation transfer for triangle meshes*, SIGGRAPH 2004.
+M. Alexa, D. Cohen-Or, D. Levin, *As-rigid-as-possible shape interpolation*, SIGGRAPH 2000.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from ..errors import KeyframeError
+from ..manifolds import SO3, SPD, Euclidean, Power
+from ..manifolds.so3 import matrix_to_rotvec
+
+__all__ = ["DeformationField", "face_frames", "polar", "HALF_TURN_LIMIT"]
+
+#: A per-face rotation between consecutive keyframes closer than this (radians) to a half-turn
+#: has no clear turning direction: neighbouring faces could turn opposite ways and tear the mesh.
+HALF_TURN_LIMIT = np.pi - 0.1
+
+
+def face_frames(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """B(X) for every face: columns v2 - v1, v3 - v1, n / sqrt(|n|); shape (..., F, 3, 3)."""
+    v1, v2, v3 = (vertices[..., faces[:, i], :] for i in range(3))
+    e1, e2 = v2 - v1, v3 - v1
+    n = np.cross(e1, e2)
+    norm = np.linalg.norm(n, axis=-1, keepdims=True)
+    n = n / np.sqrt(np.where(norm > 0, norm, 1.0))
+    return np.stack([e1, e2, n], axis=-1)
+
+
+def polar(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """D = R S with R a proper rotation and S symmetric (positive definite unless D is
+    orientation-reversing), by SVD; shapes (..., 3, 3)."""
+    u, sigma, vt = np.linalg.svd(d)
+    r = u @ vt
+    s = np.swapaxes(vt, -1, -2) @ (sigma[..., :, None] * vt)
+    return r, (s + np.swapaxes(s, -1, -2)) / 2
+
+
+def _components(n_vertices: int, faces: np.ndarray) -> np.ndarray:
+    """Connected-component label of every vertex (a vertex no face uses is its own)."""
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+
+    rows = np.concatenate([faces[:, 0], faces[:, 1], faces[:, 2]])
+    cols = np.concatenate([faces[:, 1], faces[:, 2], faces[:, 0]])
+    adj = sp.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n_vertices, n_vertices))
+    return connected_components(adj, directed=False)[1]
+
+
+class DeformationField:
+    """C1 curves of per-face rotations and stretches through keyframes, and the Poisson solve
+    back to vertices.
+
+    Parameters
+    ----------
+    keyframes : ndarray, shape (K, N, 3)
+        The keyframes with their global pose removed (centred, turned onto each other), at their
+        own sizes; the first is the reference X0.
+    faces : ndarray, shape (M, 3)
+    curve_through : callable
+        ``curve_through(points, manifold, method=None)``: the morph's C1 curve builder (its
+        times, method and closure).
+    labels : sequence of str
+        Names of the keyframes, for error messages.
+    """
+
+    def __init__(self, keyframes: np.ndarray, faces: np.ndarray, curve_through: Callable,
+                 labels=None):
+        import igl
+        import scipy.sparse as sp
+        from scipy.sparse.linalg import splu
+
+        keyframes = np.asarray(keyframes, dtype=float)
+        k, n, _ = keyframes.shape
+        self.faces = faces
+        self.n_vertices = n
+        x0 = keyframes[0]
+        b0 = face_frames(x0, faces)
+        self.valid = np.abs(np.linalg.det(b0)) > 1e-12 * np.abs(b0).max() ** 3
+        # Degenerate (zero-area) reference faces have no gradient and zero weight in the
+        # solve: their D is the identity and plays no role.
+        b0_inv = np.where(self.valid[:, None, None],
+                          np.linalg.inv(np.where(self.valid[:, None, None], b0, np.eye(3))), 0)
+        d = face_frames(keyframes, faces) @ b0_inv
+        d[:, ~self.valid] = np.eye(3)
+        flipped = np.linalg.det(d) <= 0
+        if np.any(flipped):
+            j, f = np.argwhere(flipped)[0]
+            raise KeyframeError(
+                f"{_label(labels, j)}: {int(flipped[j].sum())} faces (the first is face {f}) "
+                "are turned inside out relative to the first keyframe; the deformation space "
+                "needs faces that keep their orientation (use space='kendall')")
+        rotations, stretches = polar(d)
+        self._check_half_turns(rotations, labels)
+        self.rotation_curve = curve_through(rotations, Power(SO3(), len(faces)))
+        # Stretches with the flat metric of SPD(3): arithmetic in-betweens keep a bending
+        # limb's compressed side at its length (see morph.manifolds.spd). The curve stays
+        # positive definite if its control points are: checked.
+        self.stretch_curve = curve_through(stretches, Power(SPD(3, metric="euclidean"),
+                                                            len(faces)))
+        control = np.concatenate([seg[1:-1] for seg in self.stretch_curve.segments])
+        if len(control) and np.any(np.linalg.eigvalsh(control)[..., 0] <= 0):
+            raise KeyframeError(
+                "the stretch curve of some faces leaves the positive definite matrices (very "
+                "uneven keyframe times or large stretches); use method 'geodesic'")
+        # The Poisson system, on the reference mesh.
+        grad = igl.grad(x0, faces)  # (3F, N): all x-derivatives, then y, then z
+        area = igl.doublearea(x0, faces) / 2 * self.valid
+        weight = sp.diags(np.tile(area, 3))
+        self.gt_a = (grad.T @ weight).tocsr()
+        laplacian = (self.gt_a @ grad).tocsc()
+        # reference gradients per face: J0[f, d, c] = d/dx_d of coordinate c on face f
+        g0 = np.asarray(grad @ x0).reshape(3, len(faces), 3)
+        self.j0 = g0.transpose(1, 0, 2)
+        # one pinned vertex per connected component, then each component follows its mean
+        self.labels = _components(n, faces)
+        pins = np.unique(self.labels, return_index=True)[1]
+        self.free = np.setdiff1d(np.arange(n), pins)
+        self.solver = splu(laplacian[self.free][:, self.free].tocsc())
+        means = np.stack([_component_means(y, self.labels) for y in keyframes])
+        self.mean_curve = curve_through(means, Euclidean(*means.shape[1:]))
+
+    @staticmethod
+    def _check_half_turns(rotations: np.ndarray, labels) -> None:
+        rel = np.swapaxes(rotations[:-1], -1, -2) @ rotations[1:]
+        angle = np.linalg.norm(matrix_to_rotvec(rel), axis=-1)  # (K - 1, F)
+        bad = angle > HALF_TURN_LIMIT
+        if np.any(bad):
+            j = int(np.argwhere(bad)[0, 0])
+            raise KeyframeError(
+                f"between {_label(labels, j)} and {_label(labels, j + 1)}, {int(bad[j].sum())} "
+                f"faces turn by nearly a half-turn ({np.degrees(angle[j].max()):.0f}°), where the "
+                "direction of turning is ambiguous; add a keyframe in between")
+
+    def gradients(self, ts: np.ndarray) -> np.ndarray:
+        """Target gradients g(t) = J0 D(t)^T per face, shape (T, 3F, 3) (rows as igl.grad's)."""
+        d = self.rotation_curve(ts) @ self.stretch_curve(ts)  # (T, F, 3, 3)
+        g = self.j0[None] @ np.swapaxes(d, -1, -2)  # (T, F, 3 dirs, 3 coords)
+        return g.transpose(0, 2, 1, 3).reshape(len(ts), -1, 3)
+
+    def vertices(self, ts: np.ndarray) -> np.ndarray:
+        """The frames at times ts (in the keyframes' aligned, centred frame), shape (T, N, 3):
+        one multi-right-hand-side solve for all of them."""
+        ts = np.asarray(ts, dtype=float)
+        rhs = self.gt_a @ self.gradients(ts).transpose(1, 0, 2).reshape(-1, 3 * len(ts))
+        x = np.zeros((self.n_vertices, 3 * len(ts)))
+        x[self.free] = self.solver.solve(np.ascontiguousarray(rhs[self.free]))
+        x = x.reshape(self.n_vertices, len(ts), 3).transpose(1, 0, 2)
+        shift = self.mean_curve(ts) - np.stack([_component_means(xi, self.labels) for xi in x])
+        return x + shift[:, self.labels]
+
+
+def _component_means(x: np.ndarray, labels: np.ndarray) -> np.ndarray:
+    """Mean vertex of each connected component, shape (C, 3)."""
+    count = np.bincount(labels).astype(float)
+    return np.stack([np.bincount(labels, weights=x[:, c]) for c in range(3)], axis=1) / count[
+        :, None]
+
+
+def _label(labels, j: int) -> str:
+    return labels[j] if labels is not None else f"keyframe {j}"
