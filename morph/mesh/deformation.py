@@ -9,8 +9,9 @@ reference mesh X0,
 (n the unnormalised normal; Sumner & Popović's scaling keeps B invertible and scale-consistent),
 split by the polar decomposition D = R S into a rotation R ∈ SO(3) and a stretch S ∈ SPD(3).
 The C1 curves of the R's and S's through the keyframes run on the power manifolds SO(3)^F and
-SPD(3)^F (all faces at once; the stretches with the flat metric) with the morph's method. A frame is the mesh whose gradients best
-match D(t) applied to the reference's, in the area-weighted least-squares sense,
+SPD(3)^F (all faces at once; the stretches with the flat metric) with the morph's method. A
+frame is the mesh whose gradients best match D(t) applied to the reference's, in the
+area-weighted least-squares sense,
 
     min_x  sum_f a_f || grad_f x - D_f(t) grad_f X0 ||^2,
 
