@@ -36,15 +36,54 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..curves import PiecewiseBezier
 from ..errors import KeyframeError
 from ..manifolds import SO3, SPD, Euclidean, Power
 from ..manifolds.so3 import matrix_to_rotvec
 
-__all__ = ["DeformationField", "face_frames", "polar", "HALF_TURN_LIMIT"]
+__all__ = ["DeformationField", "face_frames", "polar", "HALF_TURN_LIMIT", "MAX_DROPPED_AREA"]
 
 #: A per-face rotation between consecutive keyframes closer than this (radians) to a half-turn
 #: has no clear turning direction: neighbouring faces could turn opposite ways and tear the mesh.
 HALF_TURN_LIMIT = np.pi - 0.1
+#: Faces that cannot be followed (inside out, nearly a half-turn) are left to their neighbours
+#: while they cover at most this fraction of the surface; beyond it, the morph is refused.
+MAX_DROPPED_AREA = 0.01
+
+
+def _keep_positive(curve: PiecewiseBezier, tol: float = 1e-12) -> PiecewiseBezier:
+    """The curve with the velocity at each knot shrunk (halved, as often as needed, per face)
+    until every control point is positive definite, so that the whole curve is (each point
+    is a convex combination of its segment's control points).
+
+    Shrinking w_i on both sides of knot i keeps the curve C1; it changes nothing where the
+    control points were already positive definite.
+    """
+    points = curve.points
+    n = len(points)
+    # which knot each inner control point hangs on: (segment, index in segment, knot)
+    hangs = []
+    for s, seg in enumerate(curve.segments):
+        if len(seg) == 4:
+            hangs += [(s, 1, s), (s, 2, (s + 1) % n)]
+        elif len(seg) == 3:  # the 2014 method's quadratic end segments
+            hangs.append((s, 1, s + 1 if s == 0 else s))
+    if not hangs:
+        return curve
+    scale = np.ones(points.shape[:2])  # (knots, faces)
+    segments = [seg.copy() for seg in curve.segments]
+    for attempt in range(12):
+        bad = np.zeros_like(scale, dtype=bool)
+        for s, c, k in hangs:
+            p = points[k]
+            b = p + scale[k][:, None, None] * (curve.segments[s][c] - p)
+            segments[s][c] = b
+            bad[k] |= np.linalg.eigvalsh(b)[..., 0] <= tol * np.abs(p).max(axis=(-2, -1))
+        if not bad.any():
+            break
+        scale[bad] = 0.0 if attempt == 10 else scale[bad] / 2
+    return PiecewiseBezier(curve.manifold, curve.times, segments, closed=curve.closed,
+                           method=curve.method)
 
 
 def face_frames(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -90,12 +129,14 @@ class DeformationField:
     curve_through : callable
         ``curve_through(points, manifold, method=None)``: the morph's C1 curve builder (its
         times, method and closure).
+    closed : bool
+        Whether the morph loops (the last keyframe is then followed by the first).
     labels : sequence of str
         Names of the keyframes, for error messages.
     """
 
     def __init__(self, keyframes: np.ndarray, faces: np.ndarray, curve_through: Callable,
-                 labels=None):
+                 *, closed: bool = False, labels=None):
         import igl
         import scipy.sparse as sp
         from scipy.sparse.linalg import splu
@@ -105,38 +146,17 @@ class DeformationField:
         self.faces = faces
         self.n_vertices = n
         x0 = keyframes[0]
-        b0 = face_frames(x0, faces)
-        self.valid = np.abs(np.linalg.det(b0)) > 1e-12 * np.abs(b0).max() ** 3
-        # Degenerate (zero-area) reference faces have no gradient and zero weight in the
-        # solve: their D is the identity and plays no role.
-        b0_inv = np.where(self.valid[:, None, None],
-                          np.linalg.inv(np.where(self.valid[:, None, None], b0, np.eye(3))), 0)
-        d = face_frames(keyframes, faces) @ b0_inv
-        d[:, ~self.valid] = np.eye(3)
-        flipped = np.linalg.det(d) <= 0
-        if np.any(flipped):
-            j, f = np.argwhere(flipped)[0]
-            raise KeyframeError(
-                f"{_label(labels, j)}: {int(flipped[j].sum())} faces (the first is face {f}) "
-                "are turned inside out relative to the first keyframe; the deformation space "
-                "needs faces that keep their orientation (use space='kendall')")
-        rotations, stretches = polar(d)
-        self._check_half_turns(rotations, labels)
+        area = igl.doublearea(x0, faces) / 2
+        rotations, stretches, self.valid = self._polar_parts(keyframes, faces, area, closed,
+                                                            labels)
         self.rotation_curve = curve_through(rotations, Power(SO3(), len(faces)))
         # Stretches with the flat metric of SPD(3): arithmetic in-betweens keep a bending
-        # limb's compressed side at its length (see morph.manifolds.spd). The curve stays
-        # positive definite if its control points are: checked.
-        self.stretch_curve = curve_through(stretches, Power(SPD(3, metric="euclidean"),
-                                                            len(faces)))
-        control = np.concatenate([seg[1:-1] for seg in self.stretch_curve.segments])
-        if len(control) and np.any(np.linalg.eigvalsh(control)[..., 0] <= 0):
-            raise KeyframeError(
-                "the stretch curve of some faces leaves the positive definite matrices (very "
-                "uneven keyframe times or large stretches); use method 'geodesic'")
+        # limb's compressed side at its length (see morph.manifolds.spd).
+        self.stretch_curve = _keep_positive(
+            curve_through(stretches, Power(SPD(3, metric="euclidean"), len(faces))))
         # The Poisson system, on the reference mesh.
         grad = igl.grad(x0, faces)  # (3F, N): all x-derivatives, then y, then z
-        area = igl.doublearea(x0, faces) / 2 * self.valid
-        weight = sp.diags(np.tile(area, 3))
+        weight = sp.diags(np.tile(area * self.valid, 3))
         self.gt_a = (grad.T @ weight).tocsr()
         laplacian = (self.gt_a @ grad).tocsc()
         # reference gradients per face: J0[f, d, c] = d/dx_d of coordinate c on face f
@@ -151,16 +171,46 @@ class DeformationField:
         self.mean_curve = curve_through(means, Euclidean(*means.shape[1:]))
 
     @staticmethod
-    def _check_half_turns(rotations: np.ndarray, labels) -> None:
-        rel = np.swapaxes(rotations[:-1], -1, -2) @ rotations[1:]
-        angle = np.linalg.norm(matrix_to_rotvec(rel), axis=-1)  # (K - 1, F)
-        bad = angle > HALF_TURN_LIMIT
-        if np.any(bad):
-            j = int(np.argwhere(bad)[0, 0])
+    def _polar_parts(keyframes, faces, area, closed: bool, labels):
+        """Per-face rotations and stretches (K, F, 3, 3), and which faces the solve uses.
+
+        A face is left out of the solve (weight 0, identity rotation and stretch) when it has
+        no area in the reference, turns inside out in a keyframe, or turns by nearly a
+        half-turn between consecutive keyframes (no clear direction: neighbouring faces could
+        turn opposite ways). Its vertices then follow their neighbours. If such faces cover
+        more than MAX_DROPPED_AREA of the surface, that is an error naming the keyframes.
+        """
+        b0 = face_frames(keyframes[0], faces)
+        valid = np.abs(np.linalg.det(b0)) > 1e-12 * np.abs(b0).max() ** 3
+        b0_inv = np.linalg.inv(np.where(valid[:, None, None], b0, np.eye(3)))
+        d = face_frames(keyframes, faces) @ b0_inv
+        d[:, ~valid] = np.eye(3)
+        total = float(area.sum())
+        flipped = np.linalg.det(d) <= 0  # (K, F)
+        if area[flipped.any(axis=0)].sum() > MAX_DROPPED_AREA * total:
+            j = int(np.argmax(flipped.sum(axis=1)))
             raise KeyframeError(
-                f"between {_label(labels, j)} and {_label(labels, j + 1)}, {int(bad[j].sum())} "
-                f"faces turn by nearly a half-turn ({np.degrees(angle[j].max()):.0f}°), where the "
-                "direction of turning is ambiguous; add a keyframe in between")
+                f"{_label(labels, j)}: {int(flipped[j].sum())} faces are turned inside out "
+                "relative to the first keyframe; the deformation space needs faces that keep "
+                "their orientation (use space='kendall')")
+        valid &= ~flipped.any(axis=0)
+        d[:, ~valid] = np.eye(3)
+        rotations, stretches = polar(d)
+        nxt = np.roll(rotations, -1, axis=0) if closed else rotations[1:]
+        rel = np.swapaxes(rotations[: len(nxt)], -1, -2) @ nxt
+        angle = np.linalg.norm(matrix_to_rotvec(rel), axis=-1)  # (pairs, F)
+        turning = angle > HALF_TURN_LIMIT
+        if area[turning.any(axis=0)].sum() > MAX_DROPPED_AREA * total:
+            j = int(np.argmax(turning.sum(axis=1)))
+            raise KeyframeError(
+                f"between {_label(labels, j)} and {_label(labels, (j + 1) % len(keyframes))}, "
+                f"{int(turning[j].sum())} faces turn by nearly a half-turn "
+                f"({np.degrees(angle[j].max()):.0f}°), where the direction of turning is "
+                "ambiguous; add a keyframe in between")
+        valid &= ~turning.any(axis=0)
+        rotations[:, ~valid] = np.eye(3)
+        stretches[:, ~valid] = np.eye(3)
+        return rotations, stretches, valid
 
     def gradients(self, ts: np.ndarray) -> np.ndarray:
         """Target gradients g(t) = J0 D(t)^T per face, shape (T, 3F, 3) (rows as igl.grad's)."""

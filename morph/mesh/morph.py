@@ -142,7 +142,7 @@ class MeshMorph(KeyframeMorph):
         if space == "deformation":
             self.deformation = DeformationField(
                 aligned * self.sizes[:, None, None], self.faces, self.curve_through,
-                [p.name for p in self.source_paths] or None)
+                closed=self.closed, labels=[p.name for p in self.source_paths] or None)
         else:
             self._build_shape_curves()
         if self.pose == "interpolate":

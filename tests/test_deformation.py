@@ -1,0 +1,223 @@
+"""The deformation space: keyframes, C1, equivariance, limbs that keep their length."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+from conftest import ROOT, bend, bundled_paths, pose_paths, small_tube
+from scipy.spatial.transform import Rotation
+
+from morph import (
+    SO3,
+    Euclidean,
+    KeyframeError,
+    MeshMorph,
+    VertexBlend,
+    interpolate,
+    load_keyframes,
+)
+from morph.manifolds import SPD, Power
+from morph.mesh.deformation import face_frames, polar
+
+sys.path.insert(0, str(ROOT / "meshes"))
+import generate  # noqa: E402
+
+METHODS = ["optimal", "alpha", "geodesic"]
+
+
+def edges(faces):
+    e = np.r_[faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]
+    return np.unique(np.sort(e, axis=1), axis=0)
+
+
+def lengths(x, e):
+    return np.linalg.norm(x[..., e[:, 0], :] - x[..., e[:, 1], :], axis=-1)
+
+
+_LOADED: dict = {}
+
+
+@pytest.fixture(params=["generated", "tube", "starfish", "limb", "cube", "cheburashka", "wolf",
+                        "cow"])
+def keyframe_set(request, generated):
+    if request.param not in _LOADED:
+        if request.param == "generated":
+            _LOADED[request.param] = generated
+        elif request.param in ("tube", "starfish", "limb"):
+            _LOADED[request.param] = load_keyframes(bundled_paths(request.param))
+        else:
+            _LOADED[request.param] = load_keyframes(pose_paths(request.param))
+    return _LOADED[request.param]
+
+
+def rel(a, b):
+    return np.abs(a - b).max() / np.abs(b - b.mean(axis=0)).max()
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+def test_keyframes_are_reproduced_in_world_coordinates(keyframe_set, method, closed):
+    keys, faces = keyframe_set
+    times = np.cumsum(np.r_[0.0, np.linspace(0.6, 1.7, len(keys) - 1 + closed)])
+    try:
+        m = MeshMorph(keys, faces, times=times, method=method, closed=closed,
+                      space="deformation")
+    except KeyframeError as exc:  # a closed loop may ask a half-turn of some pose sets
+        assert closed and "half-turn" in str(exc)
+        return
+    frames = m.frames(times[: len(keys)])
+    for j, key in enumerate(keys):
+        assert rel(frames[j], key) <= 1e-9
+
+
+@pytest.mark.parametrize("method", ["optimal", "alpha"])
+def test_vertex_trajectories_are_c1(method):
+    keys, faces = load_keyframes(bundled_paths("limb"))
+    m = MeshMorph(keys, faces, method=method, space="deformation", times=[0, 1, 2.5, 3, 4])
+    eps = 1e-4
+    for t in m.times[1:-1]:
+        x = m.frames([t - 2 * eps, t - eps, t, t + eps, t + 2 * eps])
+        right = (-3 * x[2] + 4 * x[3] - x[4]) / (2 * eps)
+        left = (3 * x[2] - 4 * x[1] + x[0]) / (2 * eps)
+        assert np.linalg.norm(right - left) / np.linalg.norm(right) <= 1e-5
+
+
+def test_linear_pieces_are_not_c1_but_geodesic_is_continuous():
+    keys, faces = load_keyframes(bundled_paths("limb"))
+    m = MeshMorph(keys, faces, method="geodesic", space="deformation")
+    x = m.frames([1 - 1e-7, 1 + 1e-7])
+    assert rel(x[0], x[1]) < 1e-5
+
+
+def test_similarity_equivariance(generated):
+    keys, faces = generated
+    r = Rotation.from_rotvec([0.3, -1.1, 0.7]).as_matrix()
+    s, b = 2.5, np.array([1.0, -3.0, 0.5])
+    m1 = MeshMorph(keys, faces, space="deformation")
+    m2 = MeshMorph([s * k @ r + b for k in keys], faces, space="deformation")
+    ts = np.linspace(0, 3, 13)
+    np.testing.assert_allclose(m2.frames(ts), s * m1.frames(ts) @ r + b, atol=1e-9 * s)
+
+
+def test_bent_tube_keeps_its_edge_lengths():
+    """A tube bent by 144 degrees between two keyframes: every in-between's edges stay within 1%
+    of the keyframes' blend; Kendall and the linear blend lose several percent."""
+    v, f = small_tube(16, 40)
+    k0, k1 = bend(v, 0.0), bend(v, np.radians(144))
+    e = edges(f)
+    ts = np.linspace(0, 1, 11)
+    blend = (1 - ts)[:, None] * lengths(k0, e) + ts[:, None] * lengths(k1, e)
+    errors = {}
+    for name, m in [("deformation", MeshMorph([k0, k1], f, space="deformation")),
+                    ("kendall", MeshMorph([k0, k1], f)), ("linear", VertexBlend([k0, k1], f))]:
+        errors[name] = np.abs(lengths(m.frames(ts), e) / blend - 1).max()
+    assert errors["deformation"] < 0.01, errors
+    assert errors["kendall"] > 0.05 and errors["linear"] > 0.05, errors
+
+
+def test_rigid_motion_is_interpolated_rigidly():
+    v, f = small_tube()
+    k0 = bend(v, 0.8, 0.4)
+    rot = Rotation.from_rotvec([0.4, 1.9, -0.5])
+    k1 = rot.apply(k0) + [2.0, -1.0, 0.5]
+    m = MeshMorph([k0, k1], f, space="deformation")
+    e = edges(f)
+    for t in np.linspace(0, 1, 7):
+        x = m.frame(t)
+        np.testing.assert_allclose(lengths(x, e), lengths(k0, e), rtol=1e-9)
+        # it is k0 moved by the rigid motion's own interpolation
+        part = Rotation.from_rotvec(t * rot.as_rotvec())
+        c0 = m.centroids[0]
+        expected = part.apply(k0 - c0) + (1 - t) * c0 + t * m.centroids[1]
+        np.testing.assert_allclose(x, expected, atol=1e-9)
+
+
+def test_zero_area_faces_do_not_break_the_solve():
+    v, f = small_tube()
+    f = f.copy()
+    f[5] = [f[5, 0], f[5, 0], f[5, 1]]  # a repeated index, as decimation leaves
+    keys = [bend(v, 0.0), bend(v, 1.0), bend(v, 1.6, 0.3)]
+    m = MeshMorph(keys, f, space="deformation")
+    assert not m.deformation.valid[5]
+    for j, key in enumerate(keys):
+        assert rel(m.frame(j), key) <= 1e-9
+    assert np.all(np.isfinite(m.frames(np.linspace(0, 2, 9))))
+
+
+def test_half_turns_are_a_clear_error():
+    v, f = small_tube(12, 30)
+    # the top fifth of the tube twisted by 180 degrees about its axis (the rest holds the
+    # global alignment, so those faces really turn by a half-turn)
+    twisted = v.copy()
+    top = v[:, 2] > 1.6
+    twisted[top] = Rotation.from_rotvec([0, 0, np.pi]).apply(v[top])
+    with pytest.raises(KeyframeError, match="half-turn"):
+        MeshMorph([v, twisted], f, space="deformation")
+
+
+def test_separate_components_follow_their_own_means():
+    v, f = small_tube()
+    n = len(v)
+    both = np.vstack([v, v + [2.0, 0, 0]])
+    faces = np.vstack([f, f + n])
+    k0 = both
+    k1 = np.vstack([bend(v, 1.0), bend(v, -0.5) + [3.0, 1.0, 0]])
+    m = MeshMorph([k0, k1], faces, space="deformation")
+    assert rel(m.frame(0.0), k0) <= 1e-9 and rel(m.frame(1.0), k1) <= 1e-9
+    mid = m.frame(0.5)
+    assert np.linalg.norm(mid[n:].mean(0) - mid[:n].mean(0)) > 1.5  # not collapsed together
+
+
+def test_frames_at_once_equal_frames_one_by_one():
+    keys, faces = load_keyframes(bundled_paths("limb"))
+    m = MeshMorph(keys, faces, space="deformation")
+    ts = np.linspace(0, 4, 9)
+    batch = m.frames(ts)
+    np.testing.assert_allclose(batch, np.stack([m.frame(t) for t in ts]), atol=1e-12)
+    np.testing.assert_allclose(np.stack(list(m.iter_frames(ts, chunk=4))), batch, atol=1e-12)
+
+
+def test_power_curves_are_the_per_face_curves():
+    """The power manifold only batches: its curve is each face's own curve."""
+    keys, faces = load_keyframes(bundled_paths("limb"))
+    m = MeshMorph(keys, faces, space="deformation")
+    y = m.aligned_preshapes * m.sizes[:, None, None]
+    d = face_frames(y, faces) @ np.linalg.inv(face_frames(y[0], faces))
+    r, s = polar(d)
+    ts = np.linspace(0, 4, 17)
+    some = [0, 100, 4000]
+    batched_r = interpolate(Power(SO3(), len(some)), r[:, some])(ts)
+    batched_s = interpolate(Power(SPD(3, metric="euclidean"), len(some)), s[:, some])(ts)
+    for i, f in enumerate(some):
+        np.testing.assert_allclose(batched_r[:, i], interpolate(SO3(), r[:, f])(ts), atol=1e-13)
+        np.testing.assert_allclose(batched_s[:, i], interpolate(Euclidean(3, 3), s[:, f])(ts),
+                                   atol=1e-13)
+
+
+def test_limb_keeps_edges_better_than_every_other_method():
+    """Against the true in-betweens of the generated limb (held-out phases)."""
+    keys, faces = load_keyframes(bundled_paths("limb"))
+    e = edges(faces)
+    taus = np.array([0.125, 0.375, 0.625, 0.875])
+    v0, f0 = generate.limb_pose(0.0)
+    truth = np.stack([generate.limb_pose(t, v0, f0)[0] @ generate.Y_UP for t in taus])
+    ts = taus * 4
+    err = {}
+    for name, m in [("deformation", MeshMorph(keys, faces, space="deformation")),
+                    ("kendall", MeshMorph(keys, faces)),
+                    ("vertex-spline", VertexBlend(keys, faces, method="vertex-spline"))]:
+        err[name] = np.abs(lengths(m.frames(ts), e) / lengths(truth, e) - 1).mean()
+    assert err["deformation"] < 0.5 * err["kendall"] < err["vertex-spline"], err
+
+
+def test_deformation_space_errors(generated):
+    keys, faces = generated
+    with pytest.raises(Exception, match="space"):
+        MeshMorph(keys, faces, space="arap")
+    m = MeshMorph(keys, faces, space="deformation")
+    with pytest.raises(Exception, match="Kendall space only"):
+        m.frame_coefficients([0.5])
+    assert m.shapes([0.5]).shape == (1, len(keys[0]), 3)
+    assert "space='deformation'" in repr(m)
