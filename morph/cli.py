@@ -19,7 +19,7 @@ import numpy as np
 
 from . import __version__
 from .errors import InvalidInputError, MorphError
-from .mesh import ALL_METHODS, BLENDS, MAX_FRAMES, POSES, WEIGHTS
+from .mesh import ALL_METHODS, BLENDS, MAX_FRAMES, POSES, SPACES, WEIGHTS
 from .render import UP_AXES, Camera, RenderStyle
 
 
@@ -151,6 +151,9 @@ def _add_morph_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--times", type=_times, metavar="T0,T1,...",
                    help="keyframe times (default 0,1,2,...; one more with --closed)")
     g.add_argument("--closed", action="store_true", help="loop back to the first keyframe")
+    g.add_argument("--space", default=SPACES[0], choices=SPACES,
+                   help="shape space: kendall (global similarity removed) or deformation "
+                        "(per-face rotations and stretches: limbs keep their length)")
     g.add_argument("--pose", default=POSES[0], choices=POSES,
                    help="interpolate position/size/orientation, or keep the first keyframe's")
     _add_weights_option(g)
@@ -169,8 +172,8 @@ def _add_render_options(p: argparse.ArgumentParser) -> None:
                         help="length in seconds (default: 1 s per keyframe interval)")
     length.add_argument("--frames", type=_positive(int, MAX_FRAMES), metavar="N",
                         help="number of frames")
-    g.add_argument("--compare", choices=BLENDS,
-                   help="render this vertex baseline side by side with the morph")
+    g.add_argument("--compare", choices=BLENDS + SPACES,
+                   help="render side by side: a vertex blend, or the morph in another space")
     _add_look_options(p)
 
 
@@ -209,6 +212,19 @@ def _add_force_option(g) -> None:
                         "morph's own file names are written there)")
 
 
+def _build_compare(args, morph):
+    """The morph shown beside: a vertex blend, or the same morph in another space."""
+    from .mesh import MeshMorph, VertexBlend
+
+    if args.compare in BLENDS:
+        return VertexBlend(list(morph.keyframes), morph.faces, times=morph.times,
+                           method=args.compare, closed=morph.closed)
+    method = args.method if args.method not in BLENDS else "optimal"
+    return MeshMorph(list(morph.keyframes), morph.faces, times=morph.times, method=method,
+                     closed=morph.closed, weights=args.weights, pose=args.pose,
+                     space=args.compare)
+
+
 def _build_morph(args, keyframes=None):
     from .mesh import morph_between
 
@@ -219,7 +235,8 @@ def _build_morph(args, keyframes=None):
             f"--times: {len(args.times)} values for {len(keyframes)} keyframes, expected "
             f"{expected}{' (with --closed, one more: the time of return)' if args.closed else ''}")
     return morph_between(list(keyframes), times=args.times, method=args.method,
-                         closed=args.closed, weights=args.weights, pose=args.pose)
+                         closed=args.closed, weights=args.weights, pose=args.pose,
+                         space=getattr(args, "space", SPACES[0]))
 
 
 def _n_frames(args, n_keyframes: int) -> int:
@@ -264,10 +281,7 @@ def _animate(args, keyframes=None) -> int:
         morph = _build_morph(args, keyframes)
         compare = None
         if args.compare:
-            from .mesh import VertexBlend
-
-            compare = VertexBlend(list(morph.keyframes), morph.faces, times=morph.times,
-                                  method=args.compare, closed=morph.closed)
+            compare = _build_compare(args, morph)
         info = render_morph(morph, writer, n_frames=n_frames, fps=args.fps,
                             compare=compare, camera=camera, style=style, quiet=args.quiet)
     except BaseException:
@@ -332,7 +346,35 @@ def cmd_info(args) -> int:
     state = "converged" if mean.converged else "NOT converged"
     print(f"\nFrechet mean: {state} in {mean.n_iter} iterations, "
           f"variance {mean.variance:.4g} rad^2")
+    spread = edge_length_spread(vertices, faces)
+    print("\nEdge lengths against the first keyframe (mean |l/l0 - 1|): "
+          + " ".join(f"{100 * x:.1f}%" for x in spread))
+    print(f"Suggested space: {suggest_space(spread, d)}")
     return 0
+
+
+#: Keyframes whose edges change by less than this (mean relative change) while their shapes
+#: differ by more than SHAPE_CHANGE radians move nearly isometrically: articulated motion.
+ISOMETRIC_SPREAD, SHAPE_CHANGE = 0.10, 0.05
+
+
+def edge_length_spread(vertices, faces) -> np.ndarray:
+    """Mean relative change of the edge lengths of each keyframe against the first."""
+    e = np.r_[faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]
+    e = np.unique(np.sort(e, axis=1), axis=0)
+    lengths = np.stack([np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1) for v in vertices])
+    keep = lengths[0] > 0
+    # scale removed: a keyframe that only grows is not a deformation
+    ratio = lengths[:, keep] / lengths[0, keep]
+    ratio /= np.median(ratio, axis=1, keepdims=True)
+    return np.abs(ratio - 1).mean(axis=1)
+
+
+def suggest_space(spread: np.ndarray, distances: np.ndarray) -> str:
+    if spread.max() < ISOMETRIC_SPREAD and distances.max() > SHAPE_CHANGE:
+        return ("deformation (edges nearly keep their lengths while the shape changes: "
+                "articulated motion; --space deformation keeps limbs from shrinking)")
+    return "kendall (the default)"
 
 
 def cmd_modes(args) -> int:

@@ -221,3 +221,19 @@ def test_deformation_space_errors(generated):
         m.frame_coefficients([0.5])
     assert m.shapes([0.5]).shape == (1, len(keys[0]), 3)
     assert "space='deformation'" in repr(m)
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+def test_fast_curve_evaluations_equal_the_generic_ones(method, closed):
+    """Slerp de Casteljau on quaternions and the Bernstein form: the same curves as geodesic
+    de Casteljau on SO(3)^F and SPD(3)^F."""
+    keys, faces = load_keyframes(bundled_paths("limb"))
+    m = MeshMorph(keys, faces, method=method, closed=closed, space="deformation")
+    ts = np.linspace(m.times[0], m.times[-1], 29)
+    field = m.deformation
+    np.testing.assert_allclose(field.rotation_curve(ts), field.rotation_curve.curve(ts),
+                               atol=1e-13)
+    np.testing.assert_allclose(field.stretch_curve(ts), field.stretch_curve.curve(ts),
+                               atol=1e-13)
+    assert np.all(np.linalg.eigvalsh(field.stretch_curve(ts))[..., 0] > 0)

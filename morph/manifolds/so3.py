@@ -7,7 +7,8 @@ import numpy as np
 from ..errors import CutLocusError, NotOnManifoldError
 from .base import Manifold
 
-__all__ = ["SO3", "hat", "rotvec_to_matrix", "matrix_to_rotvec"]
+__all__ = ["SO3", "hat", "rotvec_to_matrix", "matrix_to_rotvec", "matrix_to_quat",
+           "quat_to_matrix"]
 
 #: Rotations whose relative angle is closer than this to pi have no unique Log.
 HALF_TURN_TOL = 1e-9
@@ -40,7 +41,7 @@ def rotvec_to_matrix(w: np.ndarray) -> np.ndarray:
     return Rotation.from_rotvec(flat).as_matrix().reshape(w.shape[:-1] + (3, 3))
 
 
-def _matrix_to_quat(r: np.ndarray) -> np.ndarray:
+def matrix_to_quat(r: np.ndarray) -> np.ndarray:
     """Shepperd's method: quaternions (x, y, z, w) with w >= 0, from the largest pivot."""
     tr = np.trace(r, axis1=-2, axis2=-1)
     diag = np.stack([r[..., 0, 0], r[..., 1, 1], r[..., 2, 2], tr], -1)
@@ -64,12 +65,23 @@ def _matrix_to_quat(r: np.ndarray) -> np.ndarray:
     return np.where(q[..., 3:] < 0, -q, q)
 
 
+def quat_to_matrix(q: np.ndarray) -> np.ndarray:
+    """Rotation matrices of unit quaternions (x, y, z, w), shape (..., 4) -> (..., 3, 3)."""
+    from scipy.spatial.transform import Rotation
+
+    q = np.asarray(q, dtype=float)
+    flat = q.reshape(-1, 4)
+    if len(flat) == 0:
+        return np.zeros(q.shape[:-1] + (3, 3))
+    return Rotation.from_quat(flat).as_matrix().reshape(q.shape[:-1] + (3, 3))
+
+
 def matrix_to_rotvec(r: np.ndarray) -> np.ndarray:
     """Rotation vectors of rotation matrices, angle in [0, pi], via a quaternion and ``atan2``.
 
     Accurate at every angle (no ``arccos`` of the trace). Shape (..., 3, 3) -> (..., 3).
     """
-    q = _matrix_to_quat(np.asarray(r, dtype=float))
+    q = matrix_to_quat(np.asarray(r, dtype=float))
     qv, qw = q[..., :3], q[..., 3:]
     nv = np.linalg.norm(qv, axis=-1, keepdims=True)
     theta = 2.0 * np.arctan2(nv, qw)

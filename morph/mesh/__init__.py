@@ -13,10 +13,10 @@ from .io import (
     write_mesh,
     write_sequence,
 )
-from .morph import POSES, MeshMorph
+from .morph import POSES, SPACES, MeshMorph
 from .weights import vertex_areas, vertex_weights
 
 __all__ = ["KeyframeMorph", "MeshMorph", "VertexBlend", "morph_between", "ALL_METHODS", "BLENDS",
-           "POSES", "WEIGHTS", "MAX_FRAMES", "load_keyframes", "load_mesh", "write_mesh",
+           "POSES", "SPACES", "WEIGHTS", "MAX_FRAMES", "load_keyframes", "load_mesh", "write_mesh",
            "write_sequence", "as_float_array", "example_keyframes", "EXAMPLE_SETS",
            "MESH_SUFFIXES", "vertex_areas", "vertex_weights"]

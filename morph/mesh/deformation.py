@@ -38,10 +38,11 @@ import numpy as np
 
 from ..curves import PiecewiseBezier
 from ..errors import KeyframeError
-from ..manifolds import SO3, SPD, Euclidean, Power
-from ..manifolds.so3 import matrix_to_rotvec
+from ..manifolds import SO3, SPD, Euclidean, Power, Sphere
+from ..manifolds.so3 import matrix_to_quat, matrix_to_rotvec, quat_to_matrix
 
-__all__ = ["DeformationField", "face_frames", "polar", "HALF_TURN_LIMIT", "MAX_DROPPED_AREA"]
+__all__ = ["DeformationField", "QuaternionCurve", "BernsteinCurve", "face_frames", "polar",
+           "HALF_TURN_LIMIT", "MAX_DROPPED_AREA"]
 
 #: A per-face rotation between consecutive keyframes closer than this (radians) to a half-turn
 #: has no clear turning direction: neighbouring faces could turn opposite ways and tear the mesh.
@@ -105,6 +106,66 @@ def polar(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return r, (s + np.swapaxes(s, -1, -2)) / 2
 
 
+class QuaternionCurve:
+    """A C1 curve on SO(3)^F evaluated by slerp de Casteljau on unit quaternions.
+
+    The geodesic of SO(3) between R and R' is the slerp between their quaternions q and ±q'
+    (the sign that makes the arc shorter), at the same parameter: the same curve as geodesic
+    de Casteljau on rotation matrices, at a fraction of the cost (no matrix Log/Exp per step).
+    Control points are converted once, with consecutive ones on the same hemisphere.
+    """
+
+    def __init__(self, curve: PiecewiseBezier):
+        self.curve = curve
+        self.sphere = Sphere(3)
+        self.segments = []
+        for seg in curve.segments:
+            q = matrix_to_quat(seg)  # (d + 1, F, 4)
+            for j in range(1, len(q)):
+                flip = np.sum(q[j] * q[j - 1], axis=-1) < 0
+                q[j][flip] *= -1
+            self.segments.append(q)
+
+    def __call__(self, ts: np.ndarray) -> np.ndarray:
+        """Rotations at times ts, shape (T, F, 3, 3)."""
+        idx, s = self.curve.segment_index(ts)
+        out = np.empty((len(ts),) + self.segments[0].shape[1:])
+        for i in np.unique(idx):
+            sel = np.flatnonzero(idx == i)
+            b = np.broadcast_to(self.segments[i], (len(sel),) + self.segments[i].shape)
+            local = s[sel][:, None, None]
+            while b.shape[1] > 1:
+                b = self.sphere.geodesic(b[:, :-1], b[:, 1:], local)
+            out[sel] = b[:, 0]
+        return quat_to_matrix(out)
+
+
+class BernsteinCurve:
+    """A composite Bézier curve in a flat space (here SPD(3)^F with the flat metric) evaluated
+    as Bernstein-weighted sums of its control points: one matrix product per segment instead
+    of d(d + 1)/2 de Casteljau steps. The same curve (de Casteljau with straight-line steps is
+    the Bernstein form)."""
+
+    def __init__(self, curve: PiecewiseBezier):
+        self.curve = curve
+        self.segments = [seg.reshape(len(seg), -1) for seg in curve.segments]
+        self.shape = curve.segments[0].shape[1:]
+
+    def __call__(self, ts: np.ndarray) -> np.ndarray:
+        from math import comb
+
+        idx, s = self.curve.segment_index(ts)
+        out = np.empty((len(ts), self.segments[0].shape[1]))
+        for i in np.unique(idx):
+            sel = np.flatnonzero(idx == i)
+            d = len(self.segments[i]) - 1
+            j = np.arange(d + 1)
+            si = s[sel][:, None]
+            weights = np.array([comb(d, k) for k in j]) * si**j * (1 - si) ** (d - j)
+            out[sel] = weights @ self.segments[i]
+        return out.reshape((len(ts),) + self.shape)
+
+
 def _components(n_vertices: int, faces: np.ndarray) -> np.ndarray:
     """Connected-component label of every vertex (a vertex no face uses is its own)."""
     import scipy.sparse as sp
@@ -149,11 +210,12 @@ class DeformationField:
         area = igl.doublearea(x0, faces) / 2
         rotations, stretches, self.valid = self._polar_parts(keyframes, faces, area, closed,
                                                             labels)
-        self.rotation_curve = curve_through(rotations, Power(SO3(), len(faces)))
+        self.rotation_curve = QuaternionCurve(
+            curve_through(rotations, Power(SO3(), len(faces))))
         # Stretches with the flat metric of SPD(3): arithmetic in-betweens keep a bending
         # limb's compressed side at its length (see morph.manifolds.spd).
-        self.stretch_curve = _keep_positive(
-            curve_through(stretches, Power(SPD(3, metric="euclidean"), len(faces))))
+        self.stretch_curve = BernsteinCurve(_keep_positive(
+            curve_through(stretches, Power(SPD(3, metric="euclidean"), len(faces)))))
         # The Poisson system, on the reference mesh.
         grad = igl.grad(x0, faces)  # (3F, N): all x-derivatives, then y, then z
         weight = sp.diags(np.tile(area * self.valid, 3))

@@ -19,12 +19,13 @@ ALL_METHODS = METHODS + BLENDS
 
 
 def morph_between(keyframes: Sequence[MeshLike], faces: ArrayLike | None = None, *,
-                  method: str = "optimal", pose: str = "interpolate",
+                  method: str = "optimal", pose: str = "interpolate", space: str = "kendall",
                   **options: Any) -> KeyframeMorph:
     """A :class:`MeshMorph` for a shape-space method, a :class:`VertexBlend` for a blend
-    (which has no pose: ``pose`` is then ignored). Other options as for those classes."""
+    (which has neither pose nor space: those are then ignored). Other options as for those
+    classes."""
     if method in BLENDS:
         return VertexBlend(keyframes, faces, method=method, **options)
     if method in METHODS:
-        return MeshMorph(keyframes, faces, method=method, pose=pose, **options)
+        return MeshMorph(keyframes, faces, method=method, pose=pose, space=space, **options)
     raise InvalidInputError(f"`method` must be one of {', '.join(ALL_METHODS)}, got {method!r}")

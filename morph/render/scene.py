@@ -326,6 +326,12 @@ def render_frames(
     return RenderInfo(Path(path), count, (w, h), cameras)
 
 
+def morph_label(morph: KeyframeMorph) -> str:
+    """What a panel shows: the space and method of a shape morph, or the vertex blend."""
+    space = getattr(morph, "space", None)
+    return f"{space} ({morph.method})" if space else f"vertex blend ({morph.method})"
+
+
 def render_morph(
     morph: KeyframeMorph,
     out: str | os.PathLike,
@@ -349,8 +355,8 @@ def render_morph(
         used = np.unique(morph.faces)
         bounds = frame_bounds((x for m in morphs for x in m.iter_frames(ts, chunk=32)), used)
         if compare is not None and not style.labels:
-            style = RenderStyle(**{**style.__dict__, "labels": (
-                f"shape space ({morph.method})", f"vertex blend ({compare.method})")})
+            style = RenderStyle(**{**style.__dict__,
+                                   "labels": (morph_label(morph), morph_label(compare))})
         frames = zip(*(m.iter_frames(ts, chunk=16) for m in morphs), strict=True)
         return render_frames(frames, morph.faces, writer, n_frames=n_frames, bounds=bounds,
                              fps=fps, camera=camera, style=style, quiet=quiet)
