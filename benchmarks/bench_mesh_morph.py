@@ -18,7 +18,7 @@ import numpy as np
 from _meshes import tube_keyframes
 from _timing import best_time
 
-from morph import MeshMorph, reference_frames
+from morph import MeshMorph, VertexBlend
 
 
 def frames_vs_linear_and_reference() -> None:
@@ -26,17 +26,17 @@ def frames_vs_linear_and_reference() -> None:
     m = MeshMorph(keys, faces)
     n = m.n_vertices
     ts = m.sample_times(300)
-    lin = MeshMorph(keys, faces, method="linear")
+    lin = VertexBlend(keys, faces, method="linear")
     weights = lin.blend_curve(ts)  # (300, 6) hat-function weights
     flat = np.stack(keys).reshape(6, -1)
     m.frames(ts[:2])  # build the cached basis outside the timing
     t_fast = best_time(lambda: m.frames(ts), repeat=5)
     t_blend = best_time(lambda: weights @ flat, repeat=5)
     compact = MeshMorph(keys, faces)
-    compact.EXPANDED_BASIS_MAX_BYTES = 0  # force the path used for many keyframes / vertices
+    compact.FRAME_MATRIX_MAX_BYTES = 0  # force the path used for many keyframes / vertices
     t_compact = best_time(lambda: compact.frames(ts), repeat=3)
     start = time.perf_counter()
-    ref = reference_frames(m, ts)
+    ref = m.reference_frames(ts)
     t_ref = time.perf_counter() - start
     err = np.abs(ref - m.frames(ts)).max() / np.abs(ref).max()
     print(f"N = {n}, K = 6, F = 300 (float64 output, {300 * n * 3 * 8 / 1e6:.0f} MB)")

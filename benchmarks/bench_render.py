@@ -57,16 +57,16 @@ def bare_loop(frames, faces, out: Path, camera) -> float:
 
 def minimal_loop(frames, faces, out: Path, camera) -> float:
     """The strictest baseline: set points, render once, screenshot, same encoder as morph's."""
-    from morph.render import _GifWriter, _Mp4Writer
+    from morph.render import GifWriter, Mp4Writer
 
     start = time.perf_counter()
     pl, mesh = _scene(frames, faces, camera)
-    writer = (_Mp4Writer if out.suffix == ".mp4" else _GifWriter)(out, 24)
+    writer = (Mp4Writer if out.suffix == ".mp4" else GifWriter)(out, 24)
     for x in frames:
         mesh.points = x
         pl.render()
         writer.append(pl.screenshot(return_img=True))
-    writer.close()
+    writer.commit()
     pl.close()
     return time.perf_counter() - start
 

@@ -38,7 +38,7 @@ import numpy as np
 
 from ..curves import PiecewiseBezier
 from ..errors import KeyframeError
-from ..manifolds import SO3, SPD, Euclidean, Power, Sphere
+from ..manifolds import SO3, SPD, Euclidean, Power
 from ..manifolds.so3 import matrix_to_quat, matrix_to_rotvec, quat_to_matrix
 
 __all__ = ["DeformationField", "QuaternionCurve", "BernsteinCurve", "face_frames", "polar",
@@ -112,43 +112,65 @@ class QuaternionCurve:
     The geodesic of SO(3) between R and R' is the slerp between their quaternions q and ±q'
     (the sign that makes the arc shorter), at the same parameter: the same curve as geodesic
     de Casteljau on rotation matrices, at a fraction of the cost (no matrix Log/Exp per step).
-    Control points are converted once, with consecutive ones on the same hemisphere.
+    Control points are converted once, with consecutive ones on the same hemisphere, and the
+    angles of the control polygon (the first de Casteljau level) are computed once too.
     """
 
     def __init__(self, curve: PiecewiseBezier):
         self.curve = curve
-        self.sphere = Sphere(3)
         self.segments = []
         for seg in curve.segments:
             q = matrix_to_quat(seg)  # (d + 1, F, 4)
             for j in range(1, len(q)):
                 flip = np.sum(q[j] * q[j - 1], axis=-1) < 0
                 q[j][flip] *= -1
-            self.segments.append(q)
+            self.segments.append((q, _arc(q[:-1], q[1:])))
 
     def __call__(self, ts: np.ndarray) -> np.ndarray:
         """Rotations at times ts, shape (T, F, 3, 3)."""
         idx, s = self.curve.segment_index(ts)
-        out = np.empty((len(ts),) + self.segments[0].shape[1:])
+        out = np.empty((len(ts),) + self.segments[0][0].shape[1:])
         for i in np.unique(idx):
             sel = np.flatnonzero(idx == i)
-            b = np.broadcast_to(self.segments[i], (len(sel),) + self.segments[i].shape)
+            q, arc = self.segments[i]
             local = s[sel][:, None, None]
+            b = _slerp(q[:-1], q[1:], local, arc)  # (T, d, F, 4), polygon angles reused
             while b.shape[1] > 1:
-                b = self.sphere.geodesic(b[:, :-1], b[:, 1:], local)
+                b = _slerp(b[:, :-1], b[:, 1:], local)
             out[sel] = b[:, 0]
         return quat_to_matrix(out)
+
+
+def _arc(q0: np.ndarray, q1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Angle between unit quaternions on one hemisphere (by atan2, accurate near 0) and its
+    sine, shapes (...)."""
+    c = np.sum(q0 * q1, axis=-1)
+    theta = np.arctan2(np.linalg.norm(q1 - c[..., None] * q0, axis=-1), c)
+    return theta, np.sin(theta)
+
+
+def _slerp(q0: np.ndarray, q1: np.ndarray, s: np.ndarray, arc=None) -> np.ndarray:
+    """Great-circle interpolation of unit quaternions at parameter s (broadcast), with the
+    weights sin((1 - s) θ) / sin θ and sin(s θ) / sin θ, linear below θ = 1e-6."""
+    theta, sin_theta = _arc(q0, q1) if arc is None else arc
+    small = theta < 1e-6
+    denom = np.where(small, 1.0, sin_theta)
+    w0 = np.where(small, 1 - s, np.sin((1 - s) * theta) / denom)
+    w1 = np.where(small, s, np.sin(s * theta) / denom)
+    return w0[..., None] * q0 + w1[..., None] * q1
 
 
 class BernsteinCurve:
     """A composite Bézier curve in a flat space (here SPD(3)^F with the flat metric) evaluated
     as Bernstein-weighted sums of its control points: one matrix product per segment instead
     of d(d + 1)/2 de Casteljau steps. The same curve (de Casteljau with straight-line steps is
-    the Bernstein form)."""
+    the Bernstein form). With ``left``, (F, 3, 3), it returns ``left @ S(t)`` for the price of
+    ``S(t)``: the product is taken once, on the control points."""
 
-    def __init__(self, curve: PiecewiseBezier):
+    def __init__(self, curve: PiecewiseBezier, left: np.ndarray | None = None):
         self.curve = curve
-        self.segments = [seg.reshape(len(seg), -1) for seg in curve.segments]
+        segs = curve.segments if left is None else [left @ seg for seg in curve.segments]
+        self.segments = [seg.reshape(len(seg), -1) for seg in segs]
         self.shape = curve.segments[0].shape[1:]
 
     def __call__(self, ts: np.ndarray) -> np.ndarray:
@@ -214,8 +236,9 @@ class DeformationField:
             curve_through(rotations, Power(SO3(), len(faces))))
         # Stretches with the flat metric of SPD(3): arithmetic in-betweens keep a bending
         # limb's compressed side at its length (see morph.manifolds.spd).
-        self.stretch_curve = BernsteinCurve(_keep_positive(
-            curve_through(stretches, Power(SPD(3, metric="euclidean"), len(faces)))))
+        stretch = _keep_positive(
+            curve_through(stretches, Power(SPD(3, metric="euclidean"), len(faces))))
+        self.stretch_curve = BernsteinCurve(stretch)
         # The Poisson system, on the reference mesh.
         grad = igl.grad(x0, faces)  # (3F, N): all x-derivatives, then y, then z
         weight = sp.diags(np.tile(area * self.valid, 3))
@@ -224,6 +247,8 @@ class DeformationField:
         # reference gradients per face: J0[f, d, c] = d/dx_d of coordinate c on face f
         g0 = np.asarray(grad @ x0).reshape(3, len(faces), 3)
         self.j0 = g0.transpose(1, 0, 2)
+        # J0 S(t), directly from the control points J0 S_j (S symmetric: J0 D^T = J0 S R^T)
+        self.stretched_reference = BernsteinCurve(stretch, left=self.j0)
         # one pinned vertex per connected component, then each component follows its mean
         self.labels = _components(n, faces)
         pins = np.unique(self.labels, return_index=True)[1]
@@ -275,9 +300,10 @@ class DeformationField:
         return rotations, stretches, valid
 
     def gradients(self, ts: np.ndarray) -> np.ndarray:
-        """Target gradients g(t) = J0 D(t)^T per face, shape (T, 3F, 3) (rows as igl.grad's)."""
-        d = self.rotation_curve(ts) @ self.stretch_curve(ts)  # (T, F, 3, 3)
-        g = self.j0[None] @ np.swapaxes(d, -1, -2)  # (T, F, 3 dirs, 3 coords)
+        """Target gradients g(t) = J0 D(t)^T = J0 S(t) R(t)^T per face, shape (T, 3F, 3) (rows
+        as igl.grad's)."""
+        r = self.rotation_curve(ts)  # (T, F, 3, 3)
+        g = self.stretched_reference(ts) @ np.swapaxes(r, -1, -2)  # (T, F, 3 dirs, 3 coords)
         return g.transpose(0, 2, 1, 3).reshape(len(ts), -1, 3)
 
     def vertices(self, ts: np.ndarray) -> np.ndarray:
