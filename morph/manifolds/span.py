@@ -72,11 +72,12 @@ class KeyframeSpan(KendallShapes):
         """The (..., N, dim) configurations of coefficient arrays (..., 3K, dim)."""
         return np.matmul(self.keyframe_matrix, a)
 
+    # Matrix products (BLAS) rather than einsum: tr(U^T G V) and A^T G B, with G V first.
     def inner(self, x: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        return np.einsum("...ia,ij,...ja->...", u, self.gram, v)
+        return np.sum(np.asarray(u) * (self.gram @ np.asarray(v)), axis=(-2, -1))
 
     def cross(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return np.einsum("...ia,ij,...jb->...ab", a, self.gram, b)
+        return np.swapaxes(np.asarray(a), -1, -2) @ (self.gram @ np.asarray(b))
 
     def centroid(self, x: np.ndarray) -> np.ndarray:
         # Every combination of centred keyframes is centred.

@@ -47,6 +47,8 @@ __all__ = ["DeformationField", "QuaternionCurve", "BernsteinCurve", "face_frames
 #: A per-face rotation between consecutive keyframes closer than this (radians) to a half-turn
 #: has no clear turning direction: neighbouring faces could turn opposite ways and tear the mesh.
 HALF_TURN_LIMIT = np.pi - 0.1
+#: Frames whose per-face curves are evaluated together (the solve takes all frames at once).
+CURVE_CHUNK = 8
 #: Faces that cannot be followed (inside out, nearly a half-turn) are left to their neighbours
 #: while they cover at most this fraction of the surface; beyond it, the morph is refused.
 MAX_DROPPED_AREA = 0.01
@@ -310,9 +312,15 @@ class DeformationField:
         """The frames at times ts (in the keyframes' aligned, centred frame), shape (T, N, 3):
         one multi-right-hand-side solve for all of them."""
         ts = np.asarray(ts, dtype=float)
-        rhs = self.gt_a @ self.gradients(ts).transpose(1, 0, 2).reshape(-1, 3 * len(ts))
+        rhs = np.empty((len(self.free), 3 * len(ts)))
+        # The per-face curves a few frames at a time (their temporaries stay in cache), the
+        # solve for all frames at once (one multi-right-hand-side back-substitution).
+        for start in range(0, len(ts), CURVE_CHUNK):
+            part = ts[start : start + CURVE_CHUNK]
+            g = self.gradients(part).transpose(1, 0, 2).reshape(-1, 3 * len(part))
+            rhs[:, 3 * start : 3 * (start + len(part))] = (self.gt_a @ g)[self.free]
         x = np.zeros((self.n_vertices, 3 * len(ts)))
-        x[self.free] = self.solver.solve(np.ascontiguousarray(rhs[self.free]))
+        x[self.free] = self.solver.solve(rhs)
         x = x.reshape(self.n_vertices, len(ts), 3).transpose(1, 0, 2)
         shift = self.mean_curve(ts) - np.stack([_component_means(xi, self.labels) for xi in x])
         return x + shift[:, self.labels]
