@@ -1,10 +1,14 @@
 """The Fréchet (Karcher) mean of shapes in Kendall shape space.
 
+The mean is the minimiser of the sum of squared Riemannian shape distances, found by
+Riemannian gradient descent from the Procrustes average.
+
 References
 ----------
-D. G. Kendall, D. Barden, T. K. Carne, H. Le, *Shape and Shape Theory*, Wiley, 1999.
-I. L. Dryden, K. V. Mardia, *Statistical Shape Analysis*, Wiley, 2nd ed. 2016 (distances
-ρ, d_P = 2 sin(ρ/2), d_F = sin ρ; Procrustes means).
+H. Karcher, *Riemannian center of mass and mollifier smoothing*, Comm. Pure Appl. Math. 30
+(1977).
+I. L. Dryden, K. V. Mardia, *Statistical Shape Analysis*, Wiley, 2nd ed. 2016 (Procrustes
+means, and how they relate to the Fréchet mean).
 """
 
 from __future__ import annotations
