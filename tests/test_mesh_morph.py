@@ -295,3 +295,13 @@ def test_attributes_decompose_each_keyframe(generated):
     z = m.span.vertices(m.shape_curve(np.array([1.0])))[0]
     space = KendallShapes(len(keys[0]), weights=m.weights)
     assert space.dist(z, space.project(keys[1])) < 1e-12
+
+
+def test_one_frame_at_a_time_equals_the_batch(generated):
+    """A few frames come from the compact keyframe matrix, many from the expanded one."""
+    m = MeshMorph(*generated)
+    ts = np.linspace(0, 3, 9)
+    batch = m.frames(ts)
+    assert len(ts) > m.FEW_FRAMES
+    np.testing.assert_allclose(np.stack([m.frame(t) for t in ts]), batch, atol=1e-12)
+    np.testing.assert_allclose(m.frames(ts[:3], dtype=np.float32), batch[:3], atol=1e-5)

@@ -271,10 +271,18 @@ class MeshMorph(KeyframeMorph):
             ones[c, :, c] = 1.0
         return np.concatenate([expanded.reshape(-1, 3 * n), ones.reshape(3, 3 * n)])
 
+    #: Up to this many frames at once, frames come from the (N, 3K) keyframe matrix, one small
+    #: product per frame: a single row times the expanded frame matrix would read all of it.
+    FEW_FRAMES = 4
+
     def _frames_from_rows(self, rows: np.ndarray, dtype: np.dtype) -> np.ndarray:
+        n_coef = 9 * len(self.keyframes)
+        if len(rows) <= self.FEW_FRAMES:
+            b = rows[:, :n_coef].reshape(len(rows), -1, 3)
+            p = self.span.keyframe_matrix.astype(dtype, copy=False)
+            return (p @ b + rows[:, None, n_coef:]).astype(dtype, copy=False)
         if self.uses_frame_matrix:
             return super()._frames_from_rows(rows, dtype)
-        n_coef = 9 * len(self.keyframes)
         b = rows[:, :n_coef].reshape(len(rows), -1, 3)
         keyframe_rows = self._keyframe_rows.astype(dtype, copy=False)
         out = np.empty((len(rows), self.n_vertices, 3), dtype=dtype)
