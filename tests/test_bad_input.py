@@ -293,12 +293,19 @@ def test_signals_remove_temporary_files(sandbox, sig, code, name):
     root, work, keys = sandbox
     out = root / name
     proc = subprocess.Popen([EXE, "animate", *map(str, keys), "-o", str(out), "--frames",
-                             "2000", *TINY], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             "20000", *TINY], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, preexec_fn=_default_sigint)
+
+    def rendering() -> bool:  # frames are being written: the temporary output has content
+        for tmp in map(Path, temporaries(root)):
+            if (tmp.is_dir() and any(tmp.iterdir())) or (tmp.is_file() and tmp.stat().st_size):
+                return True
+        return False
+
     deadline = time.monotonic() + 60
-    while not temporaries(root) and time.monotonic() < deadline and proc.poll() is None:
+    while not rendering() and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)
-    time.sleep(0.5)  # rendering under way
+    assert proc.poll() is None, proc.communicate()
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == code, err

@@ -385,8 +385,8 @@ def render_still(
     finally:
         scene.close()
     if out is not None:
-        import imageio.v3 as iio
+        from PIL import Image
 
         with AtomicFile(out) as tmp:
-            iio.imwrite(tmp, img, extension=".png")
+            Image.fromarray(np.ascontiguousarray(img)).save(tmp, format="PNG")
     return img

@@ -229,9 +229,12 @@ class PngWriter(Writer):
         self.count = 0
 
     def append(self, rgb: np.ndarray) -> None:
-        import imageio.v3 as iio
+        # Pillow directly: an interrupt inside imageio's plugin constructor leaves a half-made
+        # object whose destructor prints a traceback.
+        from PIL import Image
 
-        iio.imwrite(self.out.path(f"frame-{self.count:04d}.png"), rgb[..., :3])
+        path = self.out.path(f"frame-{self.count:04d}.png")
+        Image.fromarray(np.ascontiguousarray(rgb[..., :3])).save(path, format="PNG")
         self.count += 1
 
     def commit(self) -> Path:
