@@ -41,7 +41,16 @@ TMP_PREFIX = ".morph-tmp-"
 
 
 def is_temporary(name: str) -> bool:
-    """Whether a file name is one of morph's temporary names (possibly another run's)."""
+    """Whether a file name is one of morph's temporary names (possibly another run's).
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    bool
+    """
     return name.startswith(TMP_PREFIX)
 
 
@@ -50,7 +59,13 @@ def _resolved(path: str | os.PathLike) -> Path:
 
 
 def check_not_an_input(target: str | os.PathLike, inputs: Iterable[str | os.PathLike]) -> None:
-    """Raise :class:`UnsafeOutputError` if ``target`` is one of the input files."""
+    """Raise :class:`UnsafeOutputError` if ``target`` is one of the input files.
+
+    Parameters
+    ----------
+    target : path
+    inputs : iterable of paths
+    """
     t = _resolved(target)
     for p in inputs:
         if _resolved(p) == t:

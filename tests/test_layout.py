@@ -89,3 +89,23 @@ def test_package_data_is_declared():
     text = (PACKAGE.parent / "pyproject.toml").read_text()
     assert '"morph.example_meshes" = "meshes"' in text and '"*/*.ply"' in text
     assert (PACKAGE / "py.typed").exists()
+
+
+@pytest.mark.parametrize("package", SUBPACKAGES + ["morph.output"])
+def test_numpydoc_sections(package):
+    """Functions with parameters document them; classes their parameters or attributes."""
+    mod = importlib.import_module(package)
+    missing = []
+    for name in mod.__all__:
+        obj = getattr(mod, name)
+        doc = inspect.getdoc(obj) or ""
+        if inspect.isfunction(obj):
+            if inspect.signature(obj).parameters and "Parameters\n---" not in doc:
+                missing.append(name)
+        elif inspect.isclass(obj) and not issubclass(obj, BaseException):
+            init = vars(obj).get("__init__")
+            takes = init is not None and len(inspect.signature(init).parameters) > 1
+            if (takes or "__dataclass_fields__" in vars(obj)) and not (
+                    "Parameters\n---" in doc or "Attributes\n---" in doc):
+                missing.append(name)
+    assert not missing, f"{package}: no Parameters/Attributes section for {missing}"

@@ -15,7 +15,14 @@ __all__ = ["align", "Similarity"]
 
 @dataclass(frozen=True)
 class Similarity:
-    """x -> scale * x @ rotation + translation (rotation proper, row-vector convention)."""
+    """x -> scale * x @ rotation + translation (rotation proper, row-vector convention).
+
+    Attributes
+    ----------
+    rotation : ndarray, shape (m, m)
+    scale : float
+    translation : ndarray, shape (m,)
+    """
 
     rotation: np.ndarray
     scale: float
@@ -40,6 +47,15 @@ def align(a: MeshLike, b: MeshLike, *, weights: Weights = None,
 
     Rotation: weighted Kabsch, proper only; scale (if ``scale``):
     tr(R^T A0^T W B0) / ||A0||_W^2; translation: matches the weighted centroids.
+
+    Parameters
+    ----------
+    a, b : path, mesh or array_like, shape (k, m)
+        The configuration to move and the one to move it onto.
+    weights : "area", "uniform", array_like or None, default: None
+        See :mod:`morph.analysis.inputs`.
+    scale : bool, default: True
+        Also fit the scale (else rotation and translation only).
 
     Returns
     -------

@@ -39,6 +39,17 @@ def shape_distance(a: MeshLike, b: MeshLike, *, weights: Weights = None,
     ``"riemannian"``: ρ = 2 atan2(‖Z_a − Z_b^*‖, ‖Z_a + Z_b^*‖) ∈ [0, π/2];
     ``"partial"`` (partial Procrustes): 2 sin(ρ/2) = ‖Z_a − Z_b^*‖;
     ``"full"`` (full Procrustes): sin ρ.
+
+    Parameters
+    ----------
+    a, b : path, mesh or array_like, shape (k, m)
+    weights : "area", "uniform", array_like or None, default: None
+        See :mod:`morph.analysis.inputs`.
+    kind : {"riemannian", "partial", "full"}, default: "riemannian"
+
+    Returns
+    -------
+    float
     """
     xs, w = as_shapes([a, b], weights, "(a, b)")
     m = shape_space(xs, w)
@@ -53,6 +64,17 @@ def distance_matrix(shapes: Shapes, *, weights: Weights = None,
     matrix of the pre-shapes), and all pairs' optimal rotations from one batched SVD, so the cost
     is O(n^2 k dim^2) flops in BLAS with no Python loop over pairs. Near-zero distances, where the
     trace formula loses digits (below ~1e-4), are recomputed from the aligned configurations.
+
+    Parameters
+    ----------
+    shapes : sequence of paths, meshes or (k, m) arrays
+    weights : "area", "uniform", array_like or None, default: None
+        See :mod:`morph.analysis.inputs`.
+    kind : {"riemannian", "partial", "full"}, default: "riemannian"
+
+    Returns
+    -------
+    ndarray, shape (n, n)
     """
     xs, w = as_shapes(shapes, weights)
     n, k, d = xs.shape

@@ -45,6 +45,17 @@ def as_shapes(shapes: Shapes, weights: Weights = None,
 
     Meshes and paths are loaded and checked for shared connectivity (the error names the file);
     arrays must all have the same shape. ``name="(a, b)"`` names a pair ``a`` and ``b``.
+
+    Parameters
+    ----------
+    shapes : sequence of paths, meshes or (k, m) arrays
+    weights : "area", "uniform", array_like or None, default: None
+    name : str, default: "shapes"
+
+    Returns
+    -------
+    configurations : ndarray, shape (n, k, m)
+    weights : ndarray, shape (k,), or None
     """
     if isinstance(shapes, np.ndarray) and shapes.ndim != 3:
         raise InvalidInputError(f"`{name}` must be a sequence of (k, m) configurations")

@@ -60,6 +60,20 @@ def frechet_mean(shapes: Shapes, *, weights: Weights = None, tol: float = 1e-10,
     \operatorname{Log}_\mu z_i)`, from the Procrustes average; stops when the mean Log has norm
     below ``tol``. If ``max_iter`` is reached first: a :class:`ConvergenceWarning`
     (``on_failure="warn"``) or a :class:`~morph.errors.ConvergenceError` (``"raise"``).
+
+    Parameters
+    ----------
+    shapes : sequence of paths, meshes or (k, m) arrays
+    weights : "area", "uniform", array_like or None, default: None
+        See :mod:`morph.analysis.inputs`.
+    tol : float, default: 1e-10
+        Stop when the norm of the mean Log is below this.
+    max_iter : int, default: 200
+    on_failure : {"warn", "raise"}, default: "warn"
+
+    Returns
+    -------
+    FrechetMean
     """
     if on_failure not in ("warn", "raise"):
         raise InvalidInputError(f"`on_failure` must be 'warn' or 'raise', got {on_failure!r}")

@@ -75,6 +75,20 @@ def tangent_pca(shapes: Shapes, n_components: int | None = None, *, weights: Wei
 
     An economy SVD of the n × (k dim) matrix of weighted Logs sqrt(w) Log_mean(z_i) (n shapes,
     k points): O(n^2 k), no (k dim)² matrix, and orthonormal modes to machine precision.
+
+    Parameters
+    ----------
+    shapes : sequence of paths, meshes or (k, m) arrays
+    n_components : int, optional
+        Default: the rank of the Logs (at most n - 1 modes carry variance for n shapes).
+    weights : "area", "uniform", array_like or None, default: None
+        See :mod:`morph.analysis.inputs`.
+    mean : FrechetMean, optional
+        A mean already computed, else :func:`frechet_mean` of the shapes.
+
+    Returns
+    -------
+    TangentPCA
     """
     xs, w = as_shapes(shapes, weights)
     n, k, d = xs.shape

@@ -75,7 +75,16 @@ def de_casteljau(manifold: Manifold, control_points: ArrayLike, s: ArrayLike) ->
 
 def bernstein_gram(n: int) -> np.ndarray:
     r"""Gram matrix of the Bernstein basis of degree n on [0, 1]:
-    :math:`\int_0^1 B_j^n B_l^n\,ds = \binom{n}{j}\binom{n}{l} / ((2n + 1)\binom{2n}{j + l})`."""
+    :math:`\int_0^1 B_j^n B_l^n\,ds = \binom{n}{j}\binom{n}{l} / ((2n + 1)\binom{2n}{j + l})`.
+
+    Parameters
+    ----------
+    n : int
+
+    Returns
+    -------
+    ndarray, shape (n + 1, n + 1)
+    """
     from math import comb
 
     return np.array(

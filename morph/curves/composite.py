@@ -24,6 +24,15 @@ MAX_TIME = 1e15
 class PiecewiseBezier:
     """A composite Bézier curve on a manifold, one segment per knot interval.
 
+    Parameters
+    ----------
+    manifold : Manifold
+    times : array_like, shape (n_segments + 1,)
+    segments : sequence of array_like, each (d_i + 1, *point_shape)
+    closed : bool, default: False
+    method : str, default: ""
+    alpha, directions : ndarray, optional
+
     Attributes
     ----------
     manifold : Manifold
@@ -107,7 +116,18 @@ class PiecewiseBezier:
 
 def check_times(times: ArrayLike | None, n_points: int, closed: bool) -> np.ndarray:
     """Knot times as a float array: default 0, 1, ...; else 1-D, finite, strictly increasing,
-    with one entry per point (one more when closed: the time of return to the first point)."""
+    with one entry per point (one more when closed: the time of return to the first point).
+
+    Parameters
+    ----------
+    times : array_like or None
+    n_points : int
+    closed : bool
+
+    Returns
+    -------
+    ndarray
+    """
     nt = n_points + (1 if closed else 0)
     if times is None:
         return np.arange(nt, dtype=float)

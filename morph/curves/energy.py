@@ -20,6 +20,16 @@ def acceleration_energy(curve: PiecewiseBezier, samples: int = 2000) -> float:
 
     over ``samples`` intervals of equal length h (periodic for closed curves). For a C0 curve the
     value grows with ``samples`` (the kinks), for a C1 curve it converges.
+
+    Parameters
+    ----------
+    curve : PiecewiseBezier
+    samples : int, default: 2000
+        Number of intervals of the discretisation.
+
+    Returns
+    -------
+    float
     """
     t0, t1 = curve.times[0], curve.times[-1]
     ts = np.linspace(t0, t1, samples + 1)

@@ -44,6 +44,15 @@ def weighted_kabsch(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> tuple[np.nda
 def kabsch_from_cross(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     r"""The optimal proper rotation R = U D V^T and the signed singular values, from the
     cross-covariance :math:`C = A^\top W B` (shape (..., dim, dim)): see :func:`weighted_kabsch`.
+
+    Parameters
+    ----------
+    c : ndarray, shape (..., m, m)
+
+    Returns
+    -------
+    r : ndarray, shape (..., m, m)
+    s : ndarray, shape (..., m)
     """
     u, s, vt = np.linalg.svd(c)
     sign = np.sign(np.linalg.det(u @ vt))

@@ -23,7 +23,23 @@ def morph_between(keyframes: Sequence[MeshLike], faces: ArrayLike | None = None,
                   **options: Any) -> KeyframeMorph:
     """A :class:`MeshMorph` for a shape-space method, a :class:`VertexBlend` for a blend
     (which has neither pose nor space: those are then ignored). Other options as for those
-    classes."""
+    classes.
+
+    Parameters
+    ----------
+    keyframes, faces
+        As for :class:`MeshMorph`.
+    method : str, default: "optimal"
+        One of :data:`ALL_METHODS`.
+    pose, space : str
+        :class:`MeshMorph` only.
+    **options
+        ``times``, ``closed``, ``weights``.
+
+    Returns
+    -------
+    KeyframeMorph
+    """
     if method in BLENDS:
         return VertexBlend(keyframes, faces, method=method, **options)
     if method in METHODS:

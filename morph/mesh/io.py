@@ -31,6 +31,14 @@ MESH_SUFFIXES = (".obj", ".ply", ".off", ".glb", ".gltf")
 def example_keyframes(name: str) -> list[Path]:
     """Paths of the keyframes of a bundled example set, in order.
 
+    Parameters
+    ----------
+    name : {"tube", "starfish", "limb"}
+
+    Returns
+    -------
+    list of Path
+
     Examples
     --------
     >>> from morph import example_keyframes
@@ -49,7 +57,18 @@ def example_keyframes(name: str) -> list[Path]:
 
 
 def load_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices (n, 3) float64 and faces (m, 3) int64 of one triangle mesh file, in file order."""
+    """Vertices (n, 3) float64 and faces (m, 3) int64 of one triangle mesh file, in file order.
+
+    Parameters
+    ----------
+    path : path
+        OBJ, PLY, OFF or glTF.
+
+    Returns
+    -------
+    vertices : ndarray, shape (n, 3) float64
+    faces : ndarray, shape (m, 3) int64
+    """
     import trimesh
 
     path = Path(path)
@@ -90,7 +109,19 @@ def _as_arrays(item, faces, label: str) -> tuple[np.ndarray, np.ndarray | None]:
 def as_float_array(item: ArrayLike, label: str,
                    error: type[Exception] = InvalidInputError) -> np.ndarray:
     """A real numeric array as float64; raise ``error`` (naming ``label``) on complex, boolean,
-    object or string data, or on an empty array."""
+    object or string data, or on an empty array.
+
+    Parameters
+    ----------
+    item : array_like
+    label : str
+        Names the input in the message.
+    error : exception type, default: InvalidInputError
+
+    Returns
+    -------
+    ndarray
+    """
     try:
         raw = np.asarray(item)
     except (TypeError, ValueError):
@@ -192,7 +223,20 @@ def _check_not_degenerate(v: np.ndarray, label: str) -> None:
 def write_mesh(path: str | os.PathLike, vertices: np.ndarray, faces: np.ndarray, *,
                inputs: Iterable = ()) -> Path:
     """Write one mesh (PLY or OBJ by suffix), vertex order kept, atomically (see
-    :class:`morph.output.AtomicFile`); ``inputs`` are never overwritten."""
+    :class:`morph.output.AtomicFile`); ``inputs`` are never overwritten.
+
+    Parameters
+    ----------
+    path : path
+        Ending in ``.ply`` or ``.obj``.
+    vertices : ndarray, shape (N, 3)
+    faces : ndarray, shape (M, 3)
+    inputs : iterable of paths, optional
+
+    Returns
+    -------
+    Path
+    """
     path = Path(path)
     with AtomicFile(path, inputs=inputs) as tmp:
         _write_mesh_file(tmp, vertices, faces, path.suffix.lower().lstrip("."))
@@ -227,6 +271,20 @@ def write_sequence(
     two sequences), other files are never touched, and a folder holding other files, an input or
     the current folder is refused unless ``force``. ``directory`` may also be an
     :class:`~morph.output.OutputFolder` opened earlier (its kind is then the format).
+
+    Parameters
+    ----------
+    directory : path or OutputFolder
+    frames : iterable of ndarray, each (N, 3)
+    faces : ndarray, shape (M, 3)
+    fmt : {"ply", "obj"}, default: "ply"
+    inputs : iterable of paths, optional
+        Files never to overwrite (their folders are refused without ``force``).
+    force : bool, default: False
+
+    Returns
+    -------
+    list of Path
     """
     if isinstance(directory, OutputFolder):
         out, fmt = directory, directory.kind

@@ -20,6 +20,15 @@ def vertex_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     Faces of zero area (a repeated vertex index, collapsed triangles, common after decimation)
     add nothing, and vertices that no face uses get 0. The mesh is scaled to unit size first
     (areas are then scaled back), so that tiny or huge coordinates neither under- nor overflow.
+
+    Parameters
+    ----------
+    vertices : ndarray, shape (N, 3)
+    faces : ndarray, shape (M, 3)
+
+    Returns
+    -------
+    ndarray, shape (N,)
     """
     areas, scale = _unit_areas(vertices, faces)
     return areas * scale**2
@@ -58,6 +67,17 @@ def vertex_weights(keyframes: list[np.ndarray], faces: np.ndarray,
 
     With area weights the shape metric discretises the L2 metric on the surface: the result does
     not depend on how densely a region is meshed.
+
+    Parameters
+    ----------
+    keyframes : list of ndarray, each (N, 3)
+    faces : ndarray, shape (M, 3)
+    weights : "area", "uniform" or array_like, default: "area"
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        Positive, summing to 1 (vertices with no area get a tiny floor weight).
     """
     n = len(keyframes[0])
     if isinstance(weights, str):

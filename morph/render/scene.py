@@ -40,6 +40,16 @@ class Camera:
     chosen so that the bounding sphere fits the view whatever the direction. ``position``, if
     given, overrides azimuth/elevation/zoom: a pyvista camera position
     ``[(x, y, z) eye, (x, y, z) focal point, (x, y, z) view up]``.
+
+    Parameters
+    ----------
+    azimuth, elevation : float, default: 30, 25
+        Degrees, about and towards the up axis.
+    zoom : float, default: 1.0
+    up : {"x", "y", "z"}, default: "y"
+    position : three (x, y, z) triples, optional
+    view_angle : float, default: 30.0
+        Vertical view angle, degrees.
     """
 
     azimuth: float = 30.0
@@ -100,7 +110,20 @@ class Camera:
 
 @dataclass(frozen=True)
 class RenderStyle:
-    """Look of the rendered mesh: window size, colours, shading."""
+    """Look of the rendered mesh: window size, colours, shading.
+
+    Parameters
+    ----------
+    size : (int, int), default: (640, 480)
+        Width and height in pixels, each in 16..8192.
+    background, color : colour, default: "white", "#d8a47f"
+        Names or hex codes that pyvista understands.
+    smooth : bool, default: True
+        Smooth (Gouraud) shading.
+    edges : bool, default: False
+    labels : sequence of str, default: ()
+        One title per panel.
+    """
 
     size: tuple[int, int] = (640, 480)
     background: str = "white"
@@ -128,7 +151,14 @@ MIN_SIZE, MAX_SIZE = 16, 8192
 
 
 def check_color(value: object, name: str = "color") -> None:
-    """Raise :class:`InvalidInputError` unless pyvista understands the colour."""
+    """Raise :class:`InvalidInputError` unless pyvista understands the colour.
+
+    Parameters
+    ----------
+    value : str or sequence
+    name : str, default: "color"
+        The argument's name, for the message.
+    """
     import pyvista as pv
 
     try:
@@ -165,7 +195,17 @@ def frame_bounds(frames: Iterable[np.ndarray], used: np.ndarray | None = None) -
     """Union of the bounding boxes of frames, shape (2, 3): [min, max].
 
     ``used``: indices of the vertices to count (those referenced by a face: an unreferenced
-    vertex is not drawn and must not enlarge the view)."""
+    vertex is not drawn and must not enlarge the view).
+
+    Parameters
+    ----------
+    frames : iterable of ndarray, each (N, 3)
+    used : ndarray of int, optional
+
+    Returns
+    -------
+    ndarray, shape (2, 3)
+    """
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
     for x in frames:
         if used is not None:
@@ -251,8 +291,16 @@ class Scene:
 
 @dataclass(frozen=True)
 class RenderInfo:
-    """What a render wrote: the output, the number of frames, their size and the (steady)
-    camera, as pyvista camera positions, one per panel."""
+    """What a render wrote.
+
+    Attributes
+    ----------
+    path : Path
+    n_frames : int
+    size : (int, int)
+    cameras : tuple
+        The (steady) camera of each panel, as pyvista camera positions.
+    """
 
     path: Path
     n_frames: int
@@ -295,6 +343,27 @@ def render_frames(
     ``force`` allows a folder output that would otherwise be refused. ``out`` may also be a
     writer already opened with :func:`~morph.render.writers.open_writer` (to check the output
     before expensive work); it is then committed or discarded here.
+
+    Parameters
+    ----------
+    frames : iterable of sequences of ndarray, each (N, 3)
+        One array per panel for every frame.
+    faces : ndarray, shape (M, 3)
+    out : path or writer
+    n_frames : int
+        For the progress bar.
+    bounds : ndarray, shape (2, 3)
+        The union of the frames' bounds (the camera is set from it once).
+    fps : float, default: 24.0
+    camera : Camera, optional
+    style : RenderStyle, optional
+    quiet : bool, default: False
+    inputs : iterable of paths, optional
+    force : bool, default: False
+
+    Returns
+    -------
+    RenderInfo
     """
     camera, style = camera or Camera(), style or RenderStyle()
     w, h = style.size
@@ -346,7 +415,24 @@ def render_morph(
 ) -> RenderInfo:
     """Render a :class:`~morph.MeshMorph` (and, side by side, a ``compare`` morph of the same
     keyframes, e.g. the linear blend) into an animation. The morph's keyframe files are never
-    overwritten."""
+    overwritten.
+
+    Parameters
+    ----------
+    morph : KeyframeMorph
+    out : path or writer
+    n_frames : int, default: 72
+    fps : float, default: 24.0
+    compare : KeyframeMorph, optional
+    camera : Camera, optional
+    style : RenderStyle, optional
+    quiet : bool, default: False
+    force : bool, default: False
+
+    Returns
+    -------
+    RenderInfo
+    """
     style = style or RenderStyle()
     writer = _open(out, fps, style, morph.source_paths, force)
     try:
@@ -374,7 +460,21 @@ def render_still(
     camera: Camera | None = None,
     style: RenderStyle | None = None,
 ) -> np.ndarray:
-    """Render one mesh; return the RGB image and, if ``out`` is given, write it as PNG."""
+    """Render one mesh; return the RGB image and, if ``out`` is given, write it as PNG.
+
+    Parameters
+    ----------
+    vertices : ndarray, shape (N, 3)
+    faces : ndarray, shape (M, 3)
+    out : path, optional
+    bounds : ndarray, shape (2, 3), optional
+    camera : Camera, optional
+    style : RenderStyle, optional
+
+    Returns
+    -------
+    ndarray, shape (H, W, 3) uint8
+    """
     style = style or RenderStyle()
     vertices = np.asarray(vertices, dtype=float)
     faces = np.asarray(faces)

@@ -30,7 +30,16 @@ FRAME_PATTERN = r"frame-\d{4,}\.png"
 
 
 def output_kind(path: str | os.PathLike) -> str:
-    """'gif', 'mp4' or 'png' (a folder) from the output path; raise on anything else."""
+    """'gif', 'mp4' or 'png' (a folder) from the output path; raise on anything else.
+
+    Parameters
+    ----------
+    path : path
+
+    Returns
+    -------
+    {"gif", "mp4", "png"}
+    """
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix in (".gif", ".mp4"):
@@ -97,7 +106,15 @@ class Writer:
 
 class GifWriter(Writer):
     """Looping GIF, each frame quantised and encoded as it comes with Pillow's per-frame GIF
-    encoder (Pillow's own multi-frame save keeps every frame in memory until the end)."""
+    encoder (Pillow's own multi-frame save keeps every frame in memory until the end).
+
+    Parameters
+    ----------
+    path : path
+    fps : float
+    inputs : iterable of paths, optional
+        Files never to overwrite.
+    """
 
     def __init__(self, path: str | os.PathLike, fps: float, *, inputs: Iterable = ()):
         self.out = AtomicFile(path, inputs=inputs, check=check_gif)
@@ -145,7 +162,16 @@ class GifWriter(Writer):
 class Mp4Writer(Writer):
     """H.264 MP4 (yuv420p, CRF 15) through the ffmpeg binary of imageio-ffmpeg, fed raw frames
     on a pipe. The encoder's exit status and the finished file's structure are checked before
-    the file is moved into place."""
+    the file is moved into place.
+
+    Parameters
+    ----------
+    path : path
+    fps : float
+    inputs : iterable of paths, optional
+    crf : int, default: 15
+        x264's constant rate factor (lower: better and larger).
+    """
 
     def __init__(self, path: str | os.PathLike, fps: float, *, inputs: Iterable = (),
                  crf: int = 15):
@@ -220,7 +246,16 @@ class Mp4Writer(Writer):
 
 
 class PngWriter(Writer):
-    """A folder of ``frame-0000.png``, ... (see :class:`morph.output.OutputFolder`)."""
+    """A folder of ``frame-0000.png``, ... (see :class:`morph.output.OutputFolder`).
+
+    Parameters
+    ----------
+    path : path
+    fps : float
+        Unused (a folder has no frame rate); for a uniform interface.
+    inputs : iterable of paths, optional
+    force : bool, default: False
+    """
 
     def __init__(self, path: str | os.PathLike, fps: float, *, inputs: Iterable = (),
                  force: bool = False):
@@ -253,6 +288,17 @@ def open_writer(path: str | os.PathLike, fps: float, *, inputs: Iterable = (),
 
     Opening it checks the target (and creates the temporary file or folder), so call it before
     any expensive work.
+
+    Parameters
+    ----------
+    path : path
+    fps : float
+    inputs : iterable of paths, optional
+    force : bool, default: False
+
+    Returns
+    -------
+    Writer
     """
     kind = output_kind(path)
     if kind == "png":
