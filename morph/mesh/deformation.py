@@ -143,22 +143,25 @@ class QuaternionCurve:
         return quat_to_matrix(out)
 
 
-def _arc(q0: np.ndarray, q1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Angle between unit quaternions on one hemisphere (by atan2, accurate near 0) and its
-    sine, shapes (...)."""
+def _arc(q0: np.ndarray, q1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Angle θ between unit quaternions on one hemisphere (by atan2, accurate near 0), with its
+    sine and cosine, shapes (...)."""
     c = np.sum(q0 * q1, axis=-1)
     theta = np.arctan2(np.linalg.norm(q1 - c[..., None] * q0, axis=-1), c)
-    return theta, np.sin(theta)
+    return theta, np.sin(theta), np.cos(theta)
 
 
 def _slerp(q0: np.ndarray, q1: np.ndarray, s: np.ndarray, arc=None) -> np.ndarray:
-    """Great-circle interpolation of unit quaternions at parameter s (broadcast), with the
-    weights sin((1 - s) θ) / sin θ and sin(s θ) / sin θ, linear below θ = 1e-6."""
-    theta, sin_theta = _arc(q0, q1) if arc is None else arc
-    small = theta < 1e-6
-    denom = np.where(small, 1.0, sin_theta)
-    w0 = np.where(small, 1 - s, np.sin((1 - s) * theta) / denom)
-    w1 = np.where(small, s, np.sin(s * theta) / denom)
+    """Great-circle interpolation of unit quaternions at parameter s (broadcast).
+
+    Weights w1 = sin(sθ) / sin θ and w0 = sin((1 - s)θ) / sin θ = cos(sθ) - cos θ w1 (one sine,
+    one cosine, one division); w1 = s where sin θ vanishes (equal points)."""
+    theta, sin_theta, cos_theta = _arc(q0, q1) if arc is None else arc
+    st = s * theta
+    tiny = sin_theta < 1e-300
+    w1 = np.divide(np.sin(st), sin_theta, out=np.broadcast_to(s, st.shape).copy(),
+                   where=~tiny)
+    w0 = np.cos(st) - cos_theta * w1
     return w0[..., None] * q0 + w1[..., None] * q1
 
 
