@@ -157,6 +157,18 @@ def test_half_turns_are_a_clear_error():
         MeshMorph([v, twisted], f, space="deformation")
 
 
+def test_a_vertex_with_only_degenerate_faces_follows_its_own_curve():
+    v, f = small_tube()
+    n = len(v)
+    extra = np.array([[5.0, 0, 0], [5.0, 0, 0], [5.0, 1.0, 0]])  # a collapsed triangle
+    faces = np.vstack([f, [[n, n + 1, n + 2]]])
+    keys = [np.vstack([bend(v, a), extra + [a, 0, 0]]) for a in (0.0, 0.8, 1.5)]
+    m = MeshMorph(keys, faces, space="deformation")
+    for j, key in enumerate(keys):
+        assert rel(m.frame(j), key) <= 1e-9
+    assert np.all(np.isfinite(m.frames(np.linspace(0, 2, 7))))
+
+
 def test_separate_components_follow_their_own_means():
     v, f = small_tube()
     n = len(v)

@@ -254,11 +254,16 @@ class DeformationField:
         self.j0 = g0.transpose(1, 0, 2)
         # J0 S(t), directly from the control points J0 S_j (S symmetric: J0 D^T = J0 S R^T)
         self.stretched_reference = BernsteinCurve(stretch, left=self.j0)
-        # one pinned vertex per connected component, then each component follows its mean
-        self.labels = _components(n, faces)
+        # One pinned vertex per connected component (through the faces the solve uses: a
+        # vertex with none is a component of its own), then each component follows its mean.
+        self.labels = _components(n, faces[self.valid])
         pins = np.unique(self.labels, return_index=True)[1]
         self.free = np.setdiff1d(np.arange(n), pins)
-        self.solver = splu(laplacian[self.free][:, self.free].tocsc())
+        try:
+            self.solver = splu(laplacian[self.free][:, self.free].tocsc())
+        except RuntimeError as exc:  # pragma: no cover - a singular system despite the pins
+            raise KeyframeError(f"the deformation space's system cannot be factorised ({exc})"
+                                ) from None
         means = np.stack([_component_means(y, self.labels) for y in keyframes])
         self.mean_curve = curve_through(means, Euclidean(*means.shape[1:]))
 
