@@ -162,9 +162,7 @@ class KendallShapes(Manifold):
         size = self.centroid_size(xc)
         if np.any(size <= 0):
             raise SingularShapeError("the configuration is degenerate: all its points coincide")
-        # Divide by the largest coordinate first: the size alone may be subnormal or huge.
-        scale = np.abs(xc).max(axis=(-2, -1))[..., None, None]
-        z = (xc / scale) / (size[..., None, None] / scale)
+        z = xc / size[..., None, None]  # the size is computed without squaring huge numbers
         s = np.linalg.svd(np.sqrt(self.weights)[:, None] * z, compute_uv=False)
         if np.any(s[..., 1] <= SINGULAR_TOL * s[..., 0]):
             raise SingularShapeError("the configuration is collinear (a singular shape)")
