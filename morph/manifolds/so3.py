@@ -7,23 +7,13 @@ import numpy as np
 from ..errors import CutLocusError, NotOnManifoldError
 from .base import Manifold
 
-__all__ = ["SO3", "hat", "rotvec_to_matrix", "matrix_to_rotvec", "matrix_to_quat",
+__all__ = ["SO3", "rotvec_to_matrix", "matrix_to_rotvec", "matrix_to_quat",
            "quat_to_matrix"]
 
 #: Rotations whose relative angle is closer than this to pi have no unique Log.
 HALF_TURN_TOL = 1e-9
 #: Tolerance on ||R^T R - I|| for a matrix to be accepted by `check_point`.
 POINT_TOL = 1e-8
-
-
-def hat(w: np.ndarray) -> np.ndarray:
-    """Skew matrices [w]_x, shape (..., 3, 3), with [w]_x u = w x u."""
-    w = np.asarray(w, dtype=float)
-    z = np.zeros(w.shape[:-1])
-    x, y, s = w[..., 0], w[..., 1], w[..., 2]
-    return np.stack(
-        [np.stack([z, -s, y], -1), np.stack([s, z, -x], -1), np.stack([-y, x, z], -1)], -2
-    )
 
 
 def rotvec_to_matrix(w: np.ndarray) -> np.ndarray:
