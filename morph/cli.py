@@ -299,12 +299,10 @@ def cmd_animate(args) -> int:
 def cmd_export(args) -> int:
     import shutil
 
-    from .mesh import write_sequence
-    from .output import OutputFolder
+    from .mesh import open_sequence, write_sequence
 
     fmt = args.format
-    out = OutputFolder(args.output, kind=fmt, pattern=rf"frame-\d{{4,}}\.{fmt}",
-                       inputs=args.keyframes, force=args.force)
+    out = open_sequence(args.output, fmt, inputs=args.keyframes, force=args.force)
     try:
         morph = _build_morph(args)
         # A binary PLY is ~12 bytes a vertex and 13 a face, an OBJ about three times that.

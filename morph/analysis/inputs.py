@@ -12,22 +12,14 @@ Every analysis function takes shapes the way :class:`~morph.MeshMorph` takes key
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
 from ..errors import InvalidInputError
 from ..manifolds import KendallShapes
-from ..mesh import as_float_array, load_keyframes, vertex_weights
+from ..mesh import as_float_array, is_mesh_like, load_keyframes, vertex_weights
 from ..types import Shapes, Weights
 
 __all__ = ["as_shapes", "shape_space"]
-
-
-def _is_mesh(item) -> bool:
-    return (isinstance(item, str | os.PathLike)
-            or (hasattr(item, "vertices") and hasattr(item, "faces"))
-            or (hasattr(item, "points") and hasattr(item, "faces") and hasattr(item, "n_cells")))
 
 
 def _points(shape, name: str) -> np.ndarray:
@@ -62,7 +54,7 @@ def as_shapes(shapes: Shapes, weights: Weights = None,
     items = list(shapes)
     if len(items) == 0:
         raise InvalidInputError(f"`{name}` is empty")
-    if any(_is_mesh(i) for i in items):
+    if any(is_mesh_like(i) for i in items):
         vertices, faces = load_keyframes(items)
         return np.stack(vertices), vertex_weights(vertices, faces,
                                                   "area" if weights is None else weights)

@@ -8,8 +8,10 @@ from .io import (
     MESH_SUFFIXES,
     as_float_array,
     example_keyframes,
+    is_mesh_like,
     load_keyframes,
     load_mesh,
+    open_sequence,
     write_mesh,
     write_sequence,
 )
@@ -18,5 +20,5 @@ from .weights import vertex_areas, vertex_weights
 
 __all__ = ["KeyframeMorph", "MeshMorph", "VertexBlend", "morph_between", "ALL_METHODS", "BLENDS",
            "POSES", "SPACES", "WEIGHTS", "MAX_FRAMES", "load_keyframes", "load_mesh", "write_mesh",
-           "write_sequence", "as_float_array", "example_keyframes", "EXAMPLE_SETS",
-           "MESH_SUFFIXES", "vertex_areas", "vertex_weights"]
+           "write_sequence", "open_sequence", "is_mesh_like", "as_float_array",
+           "example_keyframes", "EXAMPLE_SETS", "MESH_SUFFIXES", "vertex_areas", "vertex_weights"]
