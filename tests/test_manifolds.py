@@ -232,3 +232,36 @@ def test_kendall_log_cut_locus():
     assert np.linalg.matrix_rank(y.T @ x, tol=1e-12) == 1
     with pytest.raises(CutLocusError, match="not unique"):
         m.log(x, y)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.sampled_from([1.0, 1e-3, 1e-6, 0.0]),
+       st.sampled_from([1.0, -1.0]))
+def test_fast_kabsch_rotation_matches_the_svd(seed, smallest, sign):
+    """The batched Newton polar factor equals U D V^T from the SVD, also on ill-conditioned,
+    singular and reflected cross-covariances (which fall back to the SVD)."""
+    from morph.manifolds import kabsch_from_cross, rotation_from_cross
+    from morph.manifolds.kendall import NEWTON_MIN_BATCH
+
+    rng = np.random.default_rng(seed)
+    n = 2 * NEWTON_MIN_BATCH
+    q1, q2 = Rotation.random(n, random_state=seed).as_matrix(), Rotation.random(
+        n, random_state=seed + 1).as_matrix()
+    c = q1 @ (np.diag([1.0, 0.3, smallest]) * rng.uniform(0.5, 2.0, (n, 1, 1))) @ q2
+    c[: n // 4, :, 2] *= sign
+    c[-3:] = rng.normal(size=(3, 3, 3))
+    r = rotation_from_cross(c)
+    np.testing.assert_allclose(r, kabsch_from_cross(c)[0], atol=1e-9 / max(smallest, 1e-3))
+    np.testing.assert_allclose(np.linalg.det(r), 1.0, atol=1e-12)
+    # Small batches go through the SVD itself.
+    np.testing.assert_array_equal(rotation_from_cross(c[:3]), kabsch_from_cross(c[:3])[0])
+
+
+def test_fast_kabsch_rotation_reports_non_unique_rotations():
+    from morph.errors import CutLocusError
+    from morph.manifolds import rotation_from_cross
+
+    c = np.tile(np.diag([1.0, 1e-14, 0.0]), (100, 1, 1))
+    with pytest.raises(CutLocusError, match="mine"):
+        rotation_from_cross(c, "mine")
+    rotation_from_cross(c)  # no check asked for: some rotation

@@ -252,3 +252,43 @@ def test_float32_data():
                                                              keepdims=True))
     c64 = interpolate(m, p)
     np.testing.assert_allclose(c32(np.linspace(0, 4, 20)), c64(np.linspace(0, 4, 20)), atol=1e-5)
+
+
+@pytest.mark.parametrize("name, closed, uneven", [
+    ("S2", False, False), ("S2", True, True), ("SO3", False, True), ("Kendall3Dw", True, False),
+    ("Kendall2D", False, True), ("PowerSPD", True, True)])
+def test_banded_development_is_within_its_bound(name, closed, uneven):
+    """The truncated development (a bounded band of neighbours) differs from the full one by at
+    most the stated bound E_i <= tol sum_j |W_ij| L_ij, and the band does not grow with n."""
+    from morph.curves.velocities import (
+        chords,
+        developed_velocities,
+        development_counts,
+        spline_slope_weights,
+    )
+
+    m = MANIFOLDS[name]
+    rng = np.random.default_rng(3)
+    n = 90
+    p = random_points(m, rng, n, 0.25)  # a walk: neighbours close, far points spread out
+    n_int = n if closed else n - 1
+    h = rng.uniform(0.2, 3.0, n_int) if uneven else np.ones(n_int)
+    times = np.r_[0.0, np.cumsum(h)]
+    wts = spline_slope_weights(times, closed)
+    full = developed_velocities(m, p, wts, closed, tol=0.0)
+    fwd, _ = chords(m, p, closed)
+    lengths = m.norm(p, fwd)[:n_int]
+    for tol in (1e-6, 1e-13):
+        band = developed_velocities(m, p, wts, closed, tol=tol)
+        nf, nb = development_counts(wts, lengths, closed, tol)
+        assert max(nf.max(), nb.max()) < n // 2 - 5  # the band is narrower than the data
+        err = np.sqrt(np.sum((band - full) ** 2, axis=tuple(range(1, band.ndim))))
+        for i in range(n):
+            # The bound's scale: sum_j |W_ij| L_ij over the polygon as it is developed.
+            nf_max = n // 2 if closed else n - 1 - i
+            nb_max = n - 1 - nf_max if closed else i
+            lf = np.cumsum(lengths[(i + np.arange(nf_max)) % n_int])
+            lb = np.cumsum(lengths[(i - 1 - np.arange(nb_max)) % n_int])
+            scale = (np.abs(wts[i, (i + 1 + np.arange(nf_max)) % n]) @ lf
+                     + np.abs(wts[i, (i - 1 - np.arange(nb_max)) % n]) @ lb)
+            assert err[i] <= tol * scale * (1 + 1e-6) + 1e-14 * scale

@@ -23,8 +23,13 @@ from ..manifolds import Manifold
 from .bezier import bernstein_gram
 
 __all__ = ["KnotVelocities", "VELOCITY_BUILDERS", "spline_slope_weights", "chords",
-           "developed_velocities", "default_directions", "alpha_coefficients",
+           "developed_velocities", "development_counts", "DEVELOPMENT_TOL",
+           "default_directions", "alpha_coefficients",
            "segment_energy_terms", "along_tangent"]
+
+
+#: Relative truncation bound of the development (see :func:`development_counts`).
+DEVELOPMENT_TOL = 1e-13
 
 
 def along_tangent(manifold: Manifold, a: np.ndarray) -> np.ndarray:
@@ -88,26 +93,87 @@ def chords(manifold: Manifold, p: np.ndarray, closed: bool):
     return fwd, bwd
 
 
-def developed_velocities(manifold: Manifold, p: np.ndarray, wts: np.ndarray, closed: bool):
+def development_counts(wts: np.ndarray, lengths: np.ndarray, closed: bool,
+                       tol: float = DEVELOPMENT_TOL) -> tuple[np.ndarray, np.ndarray]:
+    r"""How far each data point's development must reach: chords forwards and backwards.
+
+    The spline's slope weights decay geometrically away from the diagonal: A is tridiagonal with
+    every row dominated twice over (2 (1/h_l + 1/h_r) against 1/h_l + 1/h_r, and 2 against 1
+    at the ends), so :math:`|A^{-1}_{ij}| \le 2^{1 - |i - j|} / a_{jj}` whatever the times, and
+    about :math:`(2 - \sqrt 3)^{|i - j|}` for even ones. Developing p_j into T_{p_i}M costs
+    |i - j| transports, and transports do not lengthen vectors, so the developed point has norm at
+    most the polygon's length between them, :math:`L_{ij} = \sum \ell_k` (chord lengths
+    :math:`\ell_k = \|\mathrm{Log}_{p_k} p_{k+1}\|`). Leaving out every j beyond the counts
+    (nf_i, nb_i) therefore changes w_i by at most
+
+    .. math::
+
+        E_i = \sum_{j \text{ left out}} |W_{ij}| L_{ij}
+        \;\le\; \mathrm{tol} \sum_j |W_{ij}| L_{ij},
+
+    the right-hand side being the bound of w_i itself: the counts are the smallest with this
+    property. In R^n the truncation is exact only for tol = 0; :func:`developed_velocities`
+    uses DEVELOPMENT_TOL = 1e-13, so that a few dozen neighbours are developed whatever the
+    number of points, and the build is linear in it.
+
+    Parameters
+    ----------
+    wts : ndarray, shape (n, n)
+        The slope weights (:func:`spline_slope_weights`).
+    lengths : ndarray, shape (n - 1,) or (n,) when closed
+        Chord lengths l_k = dist(p_k, p_{k+1}).
+    closed : bool
+    tol : float
+
+    Returns
+    -------
+    nf, nb : ndarray of int, shape (n,)
+        Chords developed forwards and backwards from each point; a closed curve is developed at
+        most half-way round in each direction.
+    """
+    n = len(wts)
+    nf_max = np.full(n, n // 2) if closed else n - 1 - np.arange(n)
+    nb_max = n - 1 - nf_max if closed else np.arange(n)
+    nf, nb = np.empty(n, dtype=int), np.empty(n, dtype=int)
+    for i in range(n):
+        # Terms of the bound at steps 1, 2, ... in each direction: |W_{i,i+-s}| L_{i,i+-s}.
+        cols_f = (i + np.arange(1, nf_max[i] + 1)) % n
+        cols_b = (i - np.arange(1, nb_max[i] + 1)) % n
+        len_f = np.cumsum(lengths[(i + np.arange(nf_max[i])) % len(lengths)])
+        len_b = np.cumsum(lengths[(i - 1 - np.arange(nb_max[i])) % len(lengths)])
+        term_f, term_b = np.abs(wts[i, cols_f]) * len_f, np.abs(wts[i, cols_b]) * len_b
+        budget = tol * (term_f.sum() + term_b.sum())
+        # Tails: what is left out when stopping after s steps; split the budget evenly.
+        tail_f = np.r_[np.cumsum(term_f[::-1])[::-1], 0.0]
+        tail_b = np.r_[np.cumsum(term_b[::-1])[::-1], 0.0]
+        nf[i] = int(np.argmax(tail_f <= budget / 2))
+        nb[i] = int(np.argmax(tail_b <= budget / 2))
+    return nf, nb
+
+
+def developed_velocities(manifold: Manifold, p: np.ndarray, wts: np.ndarray, closed: bool,
+                         tol: float = DEVELOPMENT_TOL):
     """w_i = sum_j W_ij q_j^(i), with q^(i) the data polygon developed into T_{p_i}M.
 
     Forward, q_{i+s} = sum_{u<s} T_{i+u -> i} Log_{p_{i+u}} p_{i+u+1}; regrouped as
     sum_u C_u T_{i+u -> i} Delta_{i+u} with C_u the tail sums of W, and evaluated by Horner's
     rule so that each step is one transport between neighbouring data points. Backward likewise.
-    A closed curve is developed half-way round in each direction.
+    Only as many neighbours as :func:`development_counts` says are developed (relative error
+    at most ``tol``; ``tol=0`` develops all of them): a bounded number, so that the cost is
+    linear in the number of points.
     """
     npts = len(p)
     fwd, bwd = chords(manifold, p, closed)
+    lengths = manifold.norm(p, fwd)[: npts if closed else npts - 1]
+    counts = development_counts(wts, lengths, closed, tol)
     out = np.empty((npts,) + manifold.tangent_shape)
     for i in range(npts):
-        nf = npts // 2 if closed else npts - 1 - i
-        nb = npts - 1 - nf if closed else i
         acc = manifold.zero_vector(p[i])
-        for sign, count, steps in ((1, nf, fwd), (-1, nb, bwd)):
+        for sign, count, steps in ((1, counts[0][i], fwd), (-1, counts[1][i], bwd)):
             if count == 0:
                 continue
             tails = np.cumsum(wts[i, [(i + sign * s) % npts for s in range(count, 0, -1)]])[::-1]
-            # tails[u] = sum_{s > u} W_{i, i + sign s}
+            # tails[u] = sum_{u < s <= count} W_{i, i + sign s}
             part = tails[-1] * steps[(i + sign * (count - 1)) % npts]
             for u in range(count - 2, -1, -1):
                 k, k1 = (i + sign * u) % npts, (i + sign * (u + 1)) % npts

@@ -6,7 +6,7 @@ is Kendall's shape space restricted to the span of a few keyframes (the mesh mor
 
 from .base import Manifold
 from .euclidean import Euclidean
-from .kendall import KendallShapes, kabsch_from_cross, weighted_kabsch
+from .kendall import KendallShapes, kabsch_from_cross, rotation_from_cross, weighted_kabsch
 from .power import Power
 from .so3 import SO3
 from .span import KeyframeSpan
@@ -15,4 +15,4 @@ from .sphere import Sphere
 
 __all__ = ["Manifold", "Euclidean", "Sphere", "SO3", "KendallShapes", "KeyframeSpan", "SPD",
            "Power",
-           "weighted_kabsch", "kabsch_from_cross"]
+           "weighted_kabsch", "kabsch_from_cross", "rotation_from_cross"]

@@ -8,7 +8,7 @@ from ..errors import CutLocusError, InvalidInputError, NotOnManifoldError, Singu
 from ..types import ArrayLike
 from .base import Manifold, sinc
 
-__all__ = ["KendallShapes", "weighted_kabsch", "kabsch_from_cross"]
+__all__ = ["KendallShapes", "weighted_kabsch", "kabsch_from_cross", "rotation_from_cross"]
 
 #: Relative size of the second singular value below which a configuration counts as collinear.
 SINGULAR_TOL = 1e-10
@@ -16,6 +16,13 @@ SINGULAR_TOL = 1e-10
 NON_UNIQUE_ROTATION_TOL = 1e-10
 #: Tolerance of `check_point` on the centroid and on ||X||_M - 1.
 POINT_TOL = 1e-8
+#: From this many 3x3 matrices on, :func:`rotation_from_cross` uses the vectorised Newton
+#: iteration (below it, LAPACK's per-matrix SVD is faster).
+NEWTON_MIN_BATCH = 48
+#: The Newton iteration is used where det C > NEWTON_MIN_DET ||C||_F^3 (well inside SO(3)'s
+#: side: then s_2 s_3 > 1e-12 s_1^2, so s_2 + s_3 > 2e-6 s_1 and the rotation is unique).
+NEWTON_MIN_DET = 1e-12
+NEWTON_MAX_ITER = 12
 
 
 def weighted_kabsch(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -62,6 +69,78 @@ def kabsch_from_cross(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     s = s.copy()
     s[..., -1] *= sign
     return u @ vt, s
+
+
+def _newton_polar3(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r"""Orthogonal polar factor of 3x3 matrices by Higham's scaled Newton iteration,
+    :math:`X \leftarrow (\gamma X + (\gamma X)^{-\top}) / 2`,
+    :math:`\gamma = (\|X^{-1}\|_F / \|X\|_F)^{1/2}`, with the inverse from the cofactors.
+
+    Elementwise on the nine entries, so that a batch of thousands costs a few dozen vector
+    operations instead of one LAPACK call per matrix. Returns the factors (..., 3, 3) and a mask
+    of the matrices it applies to (det C > NEWTON_MIN_DET ||C||_F^3 and converged); the polar
+    factor of such a C is the Kabsch rotation U V^T (det U V^T = sign det C = +1).
+
+    Reference: N. J. Higham, *Computing the polar decomposition, with applications*, SIAM J.
+    Sci. Stat. Comput. 7 (1986); *Functions of Matrices*, SIAM 2008, section 8.6.
+    """
+    x = np.moveaxis(c.reshape(c.shape[:-2] + (9,)), -1, 0)
+    norm = np.sqrt(np.einsum("i...,i...->...", x, x))
+    ok = norm > 0
+    x = x / np.where(ok, norm, 1.0)
+    a, b, cc, d, e, f, g, h, i = x
+    ok &= a * (e * i - f * h) - b * (d * i - f * g) + cc * (d * h - e * g) > NEWTON_MIN_DET
+    x = np.where(ok, x, np.eye(3).reshape(9, *([1] * (x.ndim - 1))))
+    for _ in range(NEWTON_MAX_ITER):
+        a, b, cc, d, e, f, g, h, i = x
+        cof = np.stack([e * i - f * h, f * g - d * i, d * h - e * g,
+                        cc * h - b * i, a * i - cc * g, b * g - a * h,
+                        b * f - cc * e, cc * d - a * f, a * e - b * d])
+        det = a * cof[0] + b * cof[1] + cc * cof[2]
+        # X^{-T} = cof / det; gamma^4 = ||X^{-1}||^2 / ||X||^2.
+        gam = (np.einsum("i...,i...->...", cof, cof) / (det * det)
+               / np.einsum("i...,i...->...", x, x)) ** 0.25
+        new = 0.5 * (gam * x + cof / (gam * det))
+        step = np.abs(new - x).max()
+        x = new
+        if step < 1e-15:
+            break
+    # Converged iff X is orthogonal to rounding: check X X^T = I on every matrix.
+    m = np.moveaxis(x, 0, -1).reshape(c.shape)
+    err = np.abs(m @ np.swapaxes(m, -1, -2) - np.eye(3)).max(axis=(-2, -1))
+    return m, ok & (err < 1e-12)
+
+
+def rotation_from_cross(c: np.ndarray, what: str | None = None) -> np.ndarray:
+    """The Kabsch rotation R = U D V^T of cross-covariances C (shape (..., m, m)), as
+    :func:`kabsch_from_cross` but without the singular values, and fast on large batches of 3x3
+    matrices (:func:`_newton_polar3` where it applies, the SVD elsewhere).
+
+    Parameters
+    ----------
+    c : ndarray, shape (..., m, m)
+    what : str, optional
+        If given, raise :class:`~morph.errors.CutLocusError` (naming ``what``) where the optimal
+        rotation is not unique (s_{m-1} + sign s_m <= NON_UNIQUE_ROTATION_TOL s_1).
+
+    Returns
+    -------
+    ndarray, shape (..., m, m)
+    """
+    c = np.asarray(c, dtype=float)
+    if c.shape[-2:] == (3, 3) and c[..., 0, 0].size >= NEWTON_MIN_BATCH:
+        r, ok = _newton_polar3(c)
+        if not np.all(ok):  # the SVD on the few left (near-singular or reflected)
+            r[~ok] = _svd_rotation(c[~ok], what)
+        return r
+    return _svd_rotation(c, what)
+
+
+def _svd_rotation(c: np.ndarray, what: str | None) -> np.ndarray:
+    r, s = kabsch_from_cross(c)
+    if what is not None and np.any(s[..., -2] + s[..., -1] <= NON_UNIQUE_ROTATION_TOL * s[..., 0]):
+        raise CutLocusError(f"{what}: the optimal rotation between the shapes is not unique")
+    return r
 
 
 class KendallShapes(Manifold):
@@ -180,8 +259,7 @@ class KendallShapes(Manifold):
     def align(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """a turned by the proper rotation that brings it closest to b (a moved onto b, as in
         :func:`morph.align`)."""
-        r, _ = self.kabsch(a, b)
-        return np.asarray(a, dtype=float) @ r
+        return np.asarray(a, dtype=float) @ rotation_from_cross(self.cross(a, b))
 
     # -- Riemannian operations ---------------------------------------------------------------
     def exp(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -193,11 +271,7 @@ class KendallShapes(Manifold):
 
     def log(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
-        r, s = self.kabsch(y, x)
-        if np.any(s[..., -2] + s[..., -1] <= NON_UNIQUE_ROTATION_TOL * s[..., 0]):
-            raise CutLocusError(
-                "KendallShapes.log: the optimal rotation between the shapes is not unique"
-            )
+        r = rotation_from_cross(self.cross(y, x), "KendallShapes.log")
         ys = np.asarray(y, dtype=float) @ r
         c = self.inner(x, x, ys)[..., None, None]
         w = ys - c * x
@@ -218,7 +292,7 @@ class KendallShapes(Manifold):
         """
         x = np.asarray(x, dtype=float)
         v = np.asarray(v, dtype=float)
-        r, _ = self.kabsch(y, x)
+        r = rotation_from_cross(self.cross(y, x))
         ys = np.asarray(y, dtype=float) @ r
         c = 1.0 + self.inner(x, x, ys)
         u = v - (self.inner(x, ys, v) / c)[..., None, None] * (x + ys)
