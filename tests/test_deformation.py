@@ -230,7 +230,7 @@ def test_deformation_space_errors(generated):
         MeshMorph(keys, faces, space="arap")
     m = MeshMorph(keys, faces, space="deformation")
     with pytest.raises(Exception, match="Kendall space only"):
-        m.frame_coefficients([0.5])
+        _ = m.shape_curve
     assert m.shapes([0.5]).shape == (1, len(keys[0]), 3)
     assert "space='deformation'" in repr(m)
 

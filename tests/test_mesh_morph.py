@@ -82,14 +82,18 @@ def test_vertex_trajectories_are_c1(keyframe_set, method, closed, timing):
 
 @pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
 def test_compact_frame_path_equals_expanded(generated, monkeypatch, closed):
-    """Many keyframes or vertices: frames from the compact basis, same result."""
+    """Frames from each segment's expanded basis (one GEMM), from its compact basis (one product
+    per frame, or when the expanded one is over budget) and the full-array oracle agree."""
+    from morph.mesh.segments import SegmentSpans
+
     m = MeshMorph(*generated, closed=closed)
-    ts = np.linspace(m.times[0], m.times[-1], 11)
+    ts = np.linspace(m.times[0], m.times[-1], 61)
     expanded = m.frames(ts)
-    assert m.uses_frame_matrix
-    monkeypatch.setattr(MeshMorph, "FRAME_MATRIX_MAX_BYTES", 0)
-    assert not m.uses_frame_matrix
-    np.testing.assert_allclose(m.frames(ts), expanded, atol=1e-12)
+    assert m.segments._expanded  # some segment had enough frames for its expanded basis
+    monkeypatch.setattr(SegmentSpans, "EXPANDED_CACHE_BYTES", 0)
+    m2 = MeshMorph(*generated, closed=closed)
+    np.testing.assert_allclose(m2.frames(ts), expanded, atol=1e-12)
+    assert not m2.segments._expanded
     np.testing.assert_allclose(m.frames(ts, dtype=np.float32), expanded, atol=1e-5)
     np.testing.assert_allclose(m.frames(ts), m.reference_frames(ts), atol=1e-12)
 
@@ -292,16 +296,15 @@ def test_attributes_decompose_each_keyframe(generated):
     for j, k in enumerate(keys):
         rebuilt = m.centroids[j] + m.sizes[j] * m.aligned_preshapes[j] @ m.orientations[j]
         np.testing.assert_allclose(rebuilt, k, atol=1e-12)
-    z = m.span.vertices(m.shape_curve(np.array([1.0])))[0]
+    z = m.shape_curve(1.0)
     space = KendallShapes(len(keys[0]), weights=m.weights)
     assert space.dist(z, space.project(keys[1])) < 1e-12
 
 
 def test_one_frame_at_a_time_equals_the_batch(generated):
-    """A few frames come from the compact keyframe matrix, many from the expanded one."""
+    """A few frames come from a segment's compact basis, many from the expanded one."""
     m = MeshMorph(*generated)
-    ts = np.linspace(0, 3, 9)
+    ts = np.linspace(0, 3, 61)
     batch = m.frames(ts)
-    assert len(ts) > m.FEW_FRAMES
     np.testing.assert_allclose(np.stack([m.frame(t) for t in ts]), batch, atol=1e-12)
     np.testing.assert_allclose(m.frames(ts[:3], dtype=np.float32), batch[:3], atol=1e-5)

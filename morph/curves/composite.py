@@ -12,7 +12,8 @@ from ..manifolds import Manifold
 from ..types import ArrayLike
 from .bezier import de_casteljau_batch
 
-__all__ = ["PiecewiseBezier", "check_times", "MIN_INTERVAL", "MIN_SPAN", "MAX_TIME"]
+__all__ = ["PiecewiseBezier", "check_times", "segment_index", "MIN_INTERVAL", "MIN_SPAN",
+           "MAX_TIME"]
 
 #: Bounds on knot times: no interval shorter than MIN_INTERVAL of the whole span (the curves'
 #: velocities scale as 1/interval), a span of at least MIN_SPAN, no time beyond MAX_TIME.
@@ -76,21 +77,7 @@ class PiecewiseBezier:
 
     def segment_index(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Segment index and local parameter s in [0, 1] of each time (array in, arrays out)."""
-        t = np.atleast_1d(np.asarray(t, dtype=float))
-        t0, t1 = self.times[0], self.times[-1]
-        if not np.all(np.isfinite(t)):
-            raise InvalidInputError("`t` contains NaN or Inf")
-        if self.closed:
-            t = t0 + np.mod(t - t0, t1 - t0)
-        else:
-            slack = 1e-12 * max(1.0, t1 - t0)
-            if np.any(t < t0 - slack) or np.any(t > t1 + slack):
-                raise InvalidInputError(
-                    f"`t` must lie in [{t0:g}, {t1:g}], got values in [{t.min():g}, {t.max():g}]"
-                )
-        idx = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, len(self.segments) - 1)
-        s = np.clip((t - self.times[idx]) / (self.times[idx + 1] - self.times[idx]), 0.0, 1.0)
-        return idx, s
+        return segment_index(self.times, self.closed, t)
 
     def __call__(self, t):
         """Point(s) of the curve: a float gives one point, a 1-D array of m times an array of shape
@@ -112,6 +99,37 @@ class PiecewiseBezier:
                 out[sel] = de_casteljau_batch(self.manifold, stack[local[idx[sel]]], s[sel])
         return out[0] if scalar else out
 
+
+
+def segment_index(times: np.ndarray, closed: bool, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Segment index and local parameter s in [0, 1] of each time t, for knots ``times``
+    (periodic when ``closed``; otherwise t must lie in [times[0], times[-1]]).
+
+    Parameters
+    ----------
+    times : ndarray, shape (n_segments + 1,)
+    closed : bool
+    t : float or array_like, shape (m,)
+
+    Returns
+    -------
+    idx : ndarray of int, shape (m,)
+    s : ndarray, shape (m,)
+    """
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    t0, t1 = times[0], times[-1]
+    if not np.all(np.isfinite(t)):
+        raise InvalidInputError("`t` contains NaN or Inf")
+    if closed:
+        t = t0 + np.mod(t - t0, t1 - t0)
+    else:
+        slack = 1e-12 * max(1.0, t1 - t0)
+        if np.any(t < t0 - slack) or np.any(t > t1 + slack):
+            raise InvalidInputError(
+                f"`t` must lie in [{t0:g}, {t1:g}], got values in [{t.min():g}, {t.max():g}]")
+    idx = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
+    s = np.clip((t - times[idx]) / (times[idx + 1] - times[idx]), 0.0, 1.0)
+    return idx, s
 
 
 def check_times(times: ArrayLike | None, n_points: int, closed: bool) -> np.ndarray:

@@ -160,27 +160,51 @@ def developed_velocities(manifold: Manifold, p: np.ndarray, wts: np.ndarray, clo
     rule so that each step is one transport between neighbouring data points. Backward likewise.
     Only as many neighbours as :func:`development_counts` says are developed (relative error
     at most ``tol``; ``tol=0`` develops all of them): a bounded number, so that the cost is
-    linear in the number of points.
+    linear in the number of points. Step u of Horner's rule is one batched transport for all
+    points at once.
     """
     npts = len(p)
     fwd, bwd = chords(manifold, p, closed)
-    lengths = manifold.norm(p, fwd)[: npts if closed else npts - 1]
-    counts = development_counts(wts, lengths, closed, tol)
-    out = np.empty((npts,) + manifold.tangent_shape)
-    for i in range(npts):
-        acc = manifold.zero_vector(p[i])
-        for sign, count, steps in ((1, counts[0][i], fwd), (-1, counts[1][i], bwd)):
-            if count == 0:
-                continue
-            tails = np.cumsum(wts[i, [(i + sign * s) % npts for s in range(count, 0, -1)]])[::-1]
-            # tails[u] = sum_{u < s <= count} W_{i, i + sign s}
-            part = tails[-1] * steps[(i + sign * (count - 1)) % npts]
-            for u in range(count - 2, -1, -1):
-                k, k1 = (i + sign * u) % npts, (i + sign * (u + 1)) % npts
-                part = tails[u] * steps[k] + manifold.transport(p[k1], p[k], part)
-            acc = acc + part
-        out[i] = acc
+    # Relative chord lengths are all the bound needs: scaled so that huge coordinates
+    # (positions at 1e200) do not overflow when squared.
+    scale = float(np.abs(fwd).max())
+    lengths = manifold.norm(p, fwd / (scale or 1.0))[: npts if closed else npts - 1]
+    nf, nb = development_counts(wts, lengths, closed, tol)
+    out = manifold.zero_vector(p)
+    # Blocks of points, so that a batch of tangent vectors stays within ~32 MB.
+    block = max(1, 2**22 // int(np.prod(manifold.tangent_shape)))
+    for start in range(0, npts, block):
+        items = np.arange(start, min(start + block, npts))
+        for sign, counts, steps in ((1, nf, fwd), (-1, nb, bwd)):
+            out[items] += _develop(manifold, p, steps, wts, items, counts[items], sign, closed)
     return out
+
+
+def _develop(manifold: Manifold, p: np.ndarray, steps: np.ndarray, wts: np.ndarray,
+             items: np.ndarray, counts: np.ndarray, sign: int, closed: bool) -> np.ndarray:
+    """sum_{s=1}^{c_i} W_{i, i + sign s} q_{i + sign s}^(i) for the points ``items`` (counts
+    c_i), by Horner's rule from the farthest chord inwards, one batched transport per step.
+
+    A point with fewer steps than the longest has zero tails beyond its own: its part stays
+    zero until its own steps begin (indices past an open curve's end are clamped and unused).
+    """
+    n, c = len(p), int(counts.max(initial=0))
+    if c == 0:
+        return manifold.zero_vector(p[items])
+    s = np.arange(1, c + 1)
+    w = np.where(s <= counts[:, None], wts[items[:, None], (items[:, None] + sign * s) % n], 0.0)
+    tails = np.cumsum(w[:, ::-1], axis=1)[:, ::-1]  # tails[:, u] = sum_{u < s <= c_i} W_{i,i+-s}
+
+    def at(u: int) -> np.ndarray:
+        k = items + sign * u
+        return k % n if closed else np.clip(k, 0, n - 1)
+
+    part = along_tangent(manifold, tails[:, c - 1]) * steps[at(c - 1)]
+    for u in range(c - 2, -1, -1):
+        k, k1 = at(u), at(u + 1)
+        part = (along_tangent(manifold, tails[:, u]) * steps[k]
+                + manifold.transport(p[k1], p[k], part))
+    return part
 
 
 def segment_energy_terms(e: np.ndarray, f: np.ndarray, h: float, inner) -> tuple:

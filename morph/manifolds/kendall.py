@@ -200,6 +200,7 @@ class KendallShapes(Manifold):
             if not np.all(np.isfinite(w)) or np.any(w <= 0):
                 raise InvalidInputError("`weights` must be finite and positive")
         self.weights = w
+        self._flat_weights = np.repeat(w, self.ambient_dim)  # for products of flattened arrays
         self.point_shape = (self.n_points, self.ambient_dim)
         self.tangent_shape = (self.n_points, self.ambient_dim)
         m = self.ambient_dim
@@ -212,10 +213,12 @@ class KendallShapes(Manifold):
     # -- pre-shapes --------------------------------------------------------------------------
     def centroid(self, x: np.ndarray) -> np.ndarray:
         """Weighted centroid, shape (..., dim)."""
-        return np.einsum("k,...kd->...d", self.weights, x) / self.weights.sum()
+        return np.swapaxes(np.asarray(x), -1, -2) @ self.weights / self.weights.sum()
 
+    # Matrix products (BLAS) rather than einsum: these are the hot loops of every build.
     def inner(self, x: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        return np.einsum("k,...kd,...kd->...", self.weights, u, v)
+        uv = np.asarray(u) * np.asarray(v)
+        return uv.reshape(uv.shape[:-2] + (-1,)) @ self._flat_weights
 
     def cross(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         r"""The dim×dim matrices :math:`A^\top M B`, shape (..., dim, dim).
@@ -223,7 +226,7 @@ class KendallShapes(Manifold):
         With ``inner`` and ``centroid``, the only place the weights enter: a subclass that
         represents points differently (e.g. :class:`morph.manifolds.KeyframeSpan`) overrides these.
         """
-        return np.einsum("...ki,k,...kj->...ij", a, self.weights, b)
+        return np.swapaxes(np.asarray(a), -1, -2) @ (self.weights[:, None] * np.asarray(b))
 
     def kabsch(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Optimal proper rotation of a onto b (``a @ r`` is closest to b) and the signed

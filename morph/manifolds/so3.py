@@ -77,7 +77,8 @@ def matrix_to_rotvec(r: np.ndarray) -> np.ndarray:
     theta = 2.0 * np.arctan2(nv, qw)
     # theta / |qv| -> 2 / qw (1 - |qv|^2 / (3 qw^2)) as |qv| -> 0.
     small = nv < 1e-6
-    series = 2.0 / qw * (1.0 - nv**2 / (3.0 * qw**2))
+    safe_w = np.where(small, qw, 1.0)  # the series is only used where |qv| is tiny (qw ~ 1)
+    series = 2.0 / safe_w * (1.0 - nv**2 / (3.0 * safe_w**2))
     factor = np.where(small, series, theta / np.where(small, 1, nv))
     return factor * qv
 

@@ -54,12 +54,32 @@ class KeyframeSpan(KendallShapes):
         p = self.keyframe_matrix
         self.gram = p.T @ (np.asarray(weights)[:, None] * p)
         self.weights = np.asarray(weights, dtype=float)
-        self.n_keyframes, self.n_vertices, self.ambient_dim = kf, n, d
+        self.n_vertices = n
+        self._set_shapes(kf, d)
+        self.dim = d * n - d - 1 - d * (d - 1) // 2
+
+    def _set_shapes(self, kf: int, d: int) -> None:
+        self.n_keyframes, self.ambient_dim = kf, d
         self.point_shape = (kf * d, d)
         self.tangent_shape = (kf * d, d)
-        self.ambient_dimim = d * n - d - 1 - d * (d - 1) // 2
+
+    @classmethod
+    def from_gram(cls, gram: np.ndarray, ambient_dim: int = 3) -> KeyframeSpan:
+        """The span given only its Gram matrix P^T M P, shape (..., mK, mK): no vertices (so no
+        :meth:`vertices`), and leading axes give a *batch* of spans, one per batch item of the
+        points (a curve segment each, as in :mod:`morph.mesh.segments`)."""
+        self = cls.__new__(cls)
+        self.gram = np.asarray(gram, dtype=float)
+        self.keyframe_matrix = None
+        self.weights = None
+        self.n_vertices = None
+        self._set_shapes(self.gram.shape[-1] // ambient_dim, ambient_dim)
+        self.dim = None
+        return self
 
     def __repr__(self) -> str:
+        if self.keyframe_matrix is None:
+            return f"KeyframeSpan({self.n_keyframes} keyframes, from a Gram matrix)"
         return f"KeyframeSpan({self.n_keyframes} keyframes, {self.n_vertices} vertices)"
 
     def keyframe(self, j: int) -> np.ndarray:
@@ -70,6 +90,8 @@ class KeyframeSpan(KendallShapes):
 
     def vertices(self, a: np.ndarray) -> np.ndarray:
         """The (..., N, dim) configurations of coefficient arrays (..., 3K, dim)."""
+        if self.keyframe_matrix is None:
+            raise InvalidInputError("this KeyframeSpan was made from a Gram matrix: no vertices")
         return np.matmul(self.keyframe_matrix, a)
 
     # Matrix products (BLAS) rather than einsum: tr(U^T G V) and A^T G B, with G V first.

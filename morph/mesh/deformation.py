@@ -36,12 +36,12 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..curves import PiecewiseBezier
+from ..curves import BernsteinCurve, PiecewiseBezier, QuaternionCurve
 from ..errors import KeyframeError
 from ..manifolds import SO3, SPD, Euclidean, Power
-from ..manifolds.so3 import matrix_to_quat, matrix_to_rotvec, quat_to_matrix
+from ..manifolds.so3 import matrix_to_rotvec
 
-__all__ = ["DeformationField", "QuaternionCurve", "BernsteinCurve", "face_frames", "polar",
+__all__ = ["DeformationField", "face_frames", "polar",
            "HALF_TURN_LIMIT", "MAX_DROPPED_AREA"]
 
 #: A per-face rotation between consecutive keyframes closer than this (radians) to a half-turn
@@ -106,91 +106,6 @@ def polar(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     r = u @ vt
     s = np.swapaxes(vt, -1, -2) @ (sigma[..., :, None] * vt)
     return r, (s + np.swapaxes(s, -1, -2)) / 2
-
-
-class QuaternionCurve:
-    """A C1 curve on SO(3)^F evaluated by slerp de Casteljau on unit quaternions.
-
-    The geodesic of SO(3) between R and R' is the slerp between their quaternions q and ±q'
-    (the sign that makes the arc shorter), at the same parameter: the same curve as geodesic
-    de Casteljau on rotation matrices, at a fraction of the cost (no matrix Log/Exp per step).
-    Control points are converted once, with consecutive ones on the same hemisphere, and the
-    angles of the control polygon (the first de Casteljau level) are computed once too.
-    """
-
-    def __init__(self, curve: PiecewiseBezier):
-        self.curve = curve
-        self.segments = []
-        for seg in curve.segments:
-            q = matrix_to_quat(seg)  # (d + 1, F, 4)
-            for j in range(1, len(q)):
-                flip = np.sum(q[j] * q[j - 1], axis=-1) < 0
-                q[j][flip] *= -1
-            self.segments.append((q, _arc(q[:-1], q[1:])))
-
-    def __call__(self, ts: np.ndarray) -> np.ndarray:
-        """Rotations at times ts, shape (T, F, 3, 3)."""
-        idx, s = self.curve.segment_index(ts)
-        out = np.empty((len(ts),) + self.segments[0][0].shape[1:])
-        for i in np.unique(idx):
-            sel = np.flatnonzero(idx == i)
-            q, arc = self.segments[i]
-            local = s[sel][:, None, None]
-            b = _slerp(q[:-1], q[1:], local, arc)  # (T, d, F, 4), polygon angles reused
-            while b.shape[1] > 1:
-                b = _slerp(b[:, :-1], b[:, 1:], local)
-            out[sel] = b[:, 0]
-        return quat_to_matrix(out)
-
-
-def _arc(q0: np.ndarray, q1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Angle θ between unit quaternions on one hemisphere (by atan2, accurate near 0), with its
-    sine and cosine, shapes (...)."""
-    c = np.sum(q0 * q1, axis=-1)
-    theta = np.arctan2(np.linalg.norm(q1 - c[..., None] * q0, axis=-1), c)
-    return theta, np.sin(theta), np.cos(theta)
-
-
-def _slerp(q0: np.ndarray, q1: np.ndarray, s: np.ndarray, arc=None) -> np.ndarray:
-    """Great-circle interpolation of unit quaternions at parameter s (broadcast).
-
-    Weights w1 = sin(sθ) / sin θ and w0 = sin((1 - s)θ) / sin θ = cos(sθ) - cos θ w1 (one sine,
-    one cosine, one division); w1 = s where sin θ vanishes (equal points)."""
-    theta, sin_theta, cos_theta = _arc(q0, q1) if arc is None else arc
-    st = s * theta
-    tiny = sin_theta < 1e-300
-    w1 = np.divide(np.sin(st), sin_theta, out=np.broadcast_to(s, st.shape).copy(),
-                   where=~tiny)
-    w0 = np.cos(st) - cos_theta * w1
-    return w0[..., None] * q0 + w1[..., None] * q1
-
-
-class BernsteinCurve:
-    """A composite Bézier curve in a flat space (here SPD(3)^F with the flat metric) evaluated
-    as Bernstein-weighted sums of its control points: one matrix product per segment instead
-    of d(d + 1)/2 de Casteljau steps. The same curve (de Casteljau with straight-line steps is
-    the Bernstein form). With ``left``, (F, 3, 3), it returns ``left @ S(t)`` for the price of
-    ``S(t)``: the product is taken once, on the control points."""
-
-    def __init__(self, curve: PiecewiseBezier, left: np.ndarray | None = None):
-        self.curve = curve
-        segs = curve.segments if left is None else [left @ seg for seg in curve.segments]
-        self.segments = [seg.reshape(len(seg), -1) for seg in segs]
-        self.shape = curve.segments[0].shape[1:]
-
-    def __call__(self, ts: np.ndarray) -> np.ndarray:
-        from math import comb
-
-        idx, s = self.curve.segment_index(ts)
-        out = np.empty((len(ts), self.segments[0].shape[1]))
-        for i in np.unique(idx):
-            sel = np.flatnonzero(idx == i)
-            d = len(self.segments[i]) - 1
-            j = np.arange(d + 1)
-            si = s[sel][:, None]
-            weights = np.array([comb(d, k) for k in j]) * si**j * (1 - si) ** (d - j)
-            out[sel] = weights @ self.segments[i]
-        return out.reshape((len(ts),) + self.shape)
 
 
 def _components(n_vertices: int, faces: np.ndarray) -> np.ndarray:

@@ -26,7 +26,7 @@ from ..types import ArrayLike, MeshLike, PathLike, Weights
 from .io import as_float_array, load_keyframes, write_sequence
 from .weights import vertex_weights
 
-__all__ = ["KeyframeMorph", "MAX_FRAMES", "WEIGHTS"]
+__all__ = ["KeyframeMorph", "MAX_FRAMES", "WEIGHTS", "physical_memory"]
 
 #: The most frames one call may ask for (about an hour at 24 fps).
 MAX_FRAMES = 100_000
@@ -44,7 +44,8 @@ def _check_dtype(dtype) -> np.dtype:
     return dtype
 
 
-def _physical_memory() -> int:
+def physical_memory() -> int:
+    """Bytes of physical memory (a huge number where it cannot be told)."""
     try:
         return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):  # pragma: no cover - not POSIX
@@ -192,7 +193,7 @@ class KeyframeMorph:
         if len(ts) == 0:
             return np.empty((0, self.n_vertices, 3), dtype=dtype)
         need = len(ts) * self.n_vertices * 3 * dtype.itemsize
-        if need > _physical_memory():
+        if need > physical_memory():
             raise InvalidInputError(
                 f"{len(ts)} frames of {self.n_vertices} vertices need {need / 2**30:.1f} GiB, "
                 "more than this machine's memory; use iter_frames to stream them")

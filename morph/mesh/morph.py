@@ -16,11 +16,13 @@ every point of the shape curve is turned onto a *reference curve*: the Euclidean
 the aligned pre-shapes (no alignment inside). At a keyframe time that returns the aligned keyframe
 exactly; in between it is C1 because both curves are.
 
-Fast path: every pre-shape involved lies in the span of the K aligned keyframes, so the curves are
-built on :class:`~morph.manifolds.KeyframeSpan` (3K×3 coefficients, O(K^2) per step), and the
-frames come out of one matrix product with a Kronecker-expanded *frame matrix* (translation folded
-in). :meth:`MeshMorph.reference_frames` is the straightforward implementation on full vertex
-arrays; the tests check that both agree.
+The curves are built on full (N, 3) pre-shapes, each knot velocity from a bounded band of
+neighbouring keyframes (:func:`~morph.curves.velocities.development_counts`): linear in K and N.
+Evaluation: every point of a segment lies in the span of that segment's control points, so each
+segment is evaluated on 12 × 3 coefficients with a 12 × 12 Gram and its frames come out of one
+GEMM with its (N × 12) basis (:class:`~morph.mesh.segments.SegmentSpans`): the cost of a frame
+does not depend on K. :meth:`MeshMorph.reference_frames` is the straightforward evaluation on
+full vertex arrays; the tests check that both agree.
 """
 
 from __future__ import annotations
@@ -30,12 +32,13 @@ from functools import cached_property
 
 import numpy as np
 
-from ..curves import METHODS
+from ..curves import METHODS, BernsteinCurve, PiecewiseBezier, QuaternionCurve, segment_index
 from ..errors import CutLocusError, InvalidInputError, KeyframeError
-from ..manifolds import SO3, Euclidean, KendallShapes, KeyframeSpan
+from ..manifolds import SO3, Euclidean, KendallShapes
 from ..types import ArrayLike, MeshLike, Weights
 from .deformation import DeformationField
 from .frames import KeyframeMorph, check_excursion
+from .segments import SegmentSpans
 
 __all__ = ["MeshMorph", "POSES", "SPACES"]
 
@@ -92,12 +95,12 @@ class MeshMorph(KeyframeMorph):
     weights : ndarray (N,)
         The vertex weights of the shape metric (sum 1).
     shape_curve : PiecewiseBezier
-        The C1 curve in shape space, on :class:`KeyframeSpan` coefficients:
-        ``span.vertices(shape_curve(t))`` are pre-shapes (before the gauge fix, see
+        The C1 curve in shape space on (N, 3) pre-shapes (before the gauge fix, see
         :meth:`shapes` for the gauge-fixed ones).
-    span : KeyframeSpan
-    reference_curve, log_size_curve, centroid_curve, orientation_curve : PiecewiseBezier
-        The gauge reference and the pose curves (the last two only with pose="interpolate").
+    segments : SegmentSpans
+        The shape curve and its gauge reference, segment by segment on local spans (Kendall).
+    log_size_curve, centroid_curve, orientation_curve : PiecewiseBezier
+        The pose curves (the last two only with pose="interpolate").
     centroids, sizes, orientations, aligned_preshapes : ndarray
         The keyframes' weighted centroids (K, 3), sizes (K,), world rotations O_j (K, 3, 3) and
         sequentially aligned pre-shapes (K, N, 3): keyframe j = c_j + s_j P_j O_j.
@@ -149,26 +152,37 @@ class MeshMorph(KeyframeMorph):
             self._build_pose_curves()
 
     def _build_shape_curves(self) -> None:
-        """The Kendall space's curves: the shape curve on the span, its gauge reference, and
-        the log-size curve."""
-        k = len(self.keyframes)
-        self.span = KeyframeSpan(self.aligned_preshapes, self.weights)
-        coeffs = np.stack([self.span.keyframe(j) for j in range(k)])
+        """The Kendall space's curves: the shape curve and its gauge reference (kept segment
+        by segment on local spans, :class:`~morph.mesh.segments.SegmentSpans`), and the
+        log-size curve."""
+        n = self.n_vertices
+        full = KendallShapes(n, weights=self.weights)
         try:
-            self.shape_curve = self.curve_through(coeffs, self.span)
+            shape = self.curve_through(self.aligned_preshapes, full)
         except CutLocusError:
             raise KeyframeError(
                 "two consecutive keyframes are at the maximal shape distance, where the "
                 "shape-space geodesic is not unique; add a keyframe in between") from None
-        self.reference_curve = self.curve_through(
-            coeffs, Euclidean(*self.span.point_shape),
+        reference = self.curve_through(
+            self.aligned_preshapes, Euclidean(n, 3),
             "geodesic" if self.method == "geodesic" else "optimal")
+        self.segments = SegmentSpans(shape, reference, self.weights)
         self.log_size_curve = self.curve_through(np.log(self.sizes)[:, None], Euclidean(1))
         lo, hi = np.log(self.sizes.min()), np.log(self.sizes.max())
         check_excursion(
             self.log_size_curve,
             lambda x: np.exp(np.maximum(x[:, 0] - hi, lo - x[:, 0])), MAX_EXCURSION,
             "the size (relative to the keyframes' range)", "method 'geodesic'")
+
+    @cached_property
+    def shape_curve(self) -> PiecewiseBezier:
+        """The C1 curve in shape space on (N, 3) pre-shapes (before the gauge fix: see
+        :meth:`shapes` for the gauge-fixed ones). Kendall space only."""
+        self._needs_kendall("shape_curve")
+        seg = self.segments
+        return PiecewiseBezier(KendallShapes(self.n_vertices, weights=self.weights), seg.times,
+                               [seg.control_points(k) for k in range(len(seg.bases))],
+                               closed=self.closed, method=self.method)
 
     def _build_pose_curves(self) -> None:
         """C1 curves of the keyframes' centroids (R^3) and orientations (SO(3))."""
@@ -193,13 +207,6 @@ class MeshMorph(KeyframeMorph):
                 "pose='fixed'") from None
 
     # -- evaluation --------------------------------------------------------------------------
-    def shape_coefficients(self, ts: ArrayLike) -> np.ndarray:
-        """Gauge-fixed pre-shapes Z(t) as span coefficients, shape (F, 3K, 3) (Kendall space)."""
-        self._needs_kendall("shape_coefficients")
-        a = self.shape_curve(ts)
-        r, _ = self.span.kabsch(a, self.reference_curve(ts))
-        return a @ r
-
     def _needs_kendall(self, what: str) -> None:
         if self.space != "kendall":
             raise InvalidInputError(f"`{what}` exists in the Kendall space only (this morph's "
@@ -209,91 +216,48 @@ class MeshMorph(KeyframeMorph):
         """Pre-shapes Z(t) of the frames (centred, unit weighted norm), shape (F, N, 3)."""
         if self.space != "kendall":
             return super().shapes(ts)
-        return self.span.vertices(self.shape_coefficients(self.check_ts(ts)))
+        idx, s = segment_index(self.times, self.closed, self.check_ts(ts))
+        z = self.segments.coefficients(idx, s)
+        return self.segments.vertices(idx, z, np.zeros((len(idx), 3)), np.dtype(float))
 
     def pose_at(self, ts: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Size (F,), orientation (F, 3, 3) and centroid (F, 3) at each time. In the deformation
         space the size is 1: the stretches carry it."""
         ts = self.check_ts(ts)
-        f = len(ts)
-        size = (np.ones(f) if self.space == "deformation"
-                else np.exp(self.log_size_curve(ts)[:, 0]))
+        return self._pose(*segment_index(self.times, self.closed, ts))
+
+    def _pose(self, idx: np.ndarray, s: np.ndarray):
+        f = len(idx)
+        log_size, orientation, centroid = self._pose_evaluators
+        size = np.ones(f) if log_size is None else np.exp(log_size.at(idx, s)[:, 0])
         if self.pose == "interpolate":
-            return size, self.orientation_curve(ts), self.centroid_curve(ts)
+            return size, orientation.at(idx, s), centroid.at(idx, s)
         return size, np.broadcast_to(self.orientations[0], (f, 3, 3)), np.broadcast_to(
             self.centroids[0], (f, 3))
 
+    @cached_property
+    def _pose_evaluators(self) -> tuple:
+        """The pose curves in their closed forms (Bernstein sums, quaternion slerps): the same
+        points as the curves, with a fraction of their per-call cost."""
+        log_size = None if self.space == "deformation" else BernsteinCurve(self.log_size_curve)
+        if self.pose != "interpolate":
+            return log_size, None, None
+        return (log_size, QuaternionCurve(self.orientation_curve),
+                BernsteinCurve(self.centroid_curve))
+
     def _compute_frames(self, ts: np.ndarray, dtype: np.dtype) -> np.ndarray:
-        if self.space == "kendall":
-            return super()._compute_frames(ts, dtype)
-        _, rot, centre = self.pose_at(ts)
-        local = self.deformation.vertices(ts)
-        return (centre[:, None, :] + local @ rot).astype(dtype, copy=False)
-
-    def frame_coefficients(self, ts: ArrayLike) -> np.ndarray:
-        """Rows of the frame GEMM, shape (F, 9K + 3): s(t) Z(t) O(t) as span coefficients, then
-        the centroid c(t)."""
-        self._needs_kendall("frame_coefficients")
-        ts = self.check_ts(ts)
-        z = self.shape_coefficients(ts)
-        size, rot, centre = self.pose_at(ts)
-        b = (z @ rot) * size[:, None, None]
-        return np.concatenate([b.reshape(len(ts), -1), centre], axis=1)
-
-    #: Above this many bytes the Kronecker-expanded frame matrix is not built (it is
-    #: (9K + 3) x 3N): frames then come from three GEMMs on the (3K x N) keyframe rows, a few
-    #: times slower.
-    FRAME_MATRIX_MAX_BYTES = 256 * 2**20
-
-    @property
-    def uses_frame_matrix(self) -> bool:
-        """Whether frames come from one GEMM with :attr:`frame_matrix` (else three smaller)."""
-        rows = 9 * len(self.keyframes) + 3
-        return rows * 3 * self.n_vertices * 8 <= self.FRAME_MATRIX_MAX_BYTES
-
-    @cached_property
-    def _keyframe_rows(self) -> np.ndarray:
-        """P^T, shape (3K, N): row 3j + a is coordinate a of keyframe j's aligned pre-shape."""
-        return np.ascontiguousarray(self.span.keyframe_matrix.T)
-
-    @cached_property
-    def frame_matrix(self) -> np.ndarray:
-        """The Kronecker-expanded span matrix E[(3j + a, c), (n, b)] = P_j[n, a] δ_cb plus three
-        rows of ones that add the centroid, (9K + 3, 3N): the whole frame, pose included, is one
-        row times this matrix, and all frames are one contiguous GEMM."""
-        n = self.n_vertices
-        pf = self.span.keyframe_matrix  # (N, 3K)
-        expanded = np.zeros((pf.shape[1], 3, n, 3))
-        for c in range(3):
-            expanded[:, c, :, c] = pf.T
-        ones = np.zeros((3, n, 3))
-        for c in range(3):
-            ones[c, :, c] = 1.0
-        return np.concatenate([expanded.reshape(-1, 3 * n), ones.reshape(3, 3 * n)])
-
-    #: Up to this many frames at once, frames come from the (N, 3K) keyframe matrix, one small
-    #: product per frame: a single row times the expanded frame matrix would read all of it.
-    FEW_FRAMES = 4
-
-    def _frames_from_rows(self, rows: np.ndarray, dtype: np.dtype) -> np.ndarray:
-        n_coef = 9 * len(self.keyframes)
-        if len(rows) <= self.FEW_FRAMES:
-            b = rows[:, :n_coef].reshape(len(rows), -1, 3)
-            p = self.span.keyframe_matrix.astype(dtype, copy=False)
-            return (p @ b + rows[:, None, n_coef:]).astype(dtype, copy=False)
-        if self.uses_frame_matrix:
-            return super()._frames_from_rows(rows, dtype)
-        b = rows[:, :n_coef].reshape(len(rows), -1, 3)
-        keyframe_rows = self._keyframe_rows.astype(dtype, copy=False)
-        out = np.empty((len(rows), self.n_vertices, 3), dtype=dtype)
-        for c in range(3):
-            out[:, :, c] = b[:, :, c] @ keyframe_rows + rows[:, n_coef + c : n_coef + c + 1]
-        return out
+        idx, s = segment_index(self.times, self.closed, ts)
+        size, rot, centre = self._pose(idx, s)
+        if self.space == "deformation":
+            local = self.deformation.vertices(ts)
+            return (centre[:, None, :] + local @ rot).astype(dtype, copy=False)
+        b = (self.segments.coefficients(idx, s) @ rot) * size[:, None, None]
+        return self.segments.vertices(idx, b, centre, dtype)
 
     def reference_frames(self, ts: ArrayLike, chunk: int = 8) -> np.ndarray:
         """The frames computed the straightforward way, on full vertex arrays.
 
-        Same construction but with no span trick: the shape curve is built and evaluated with
+        Same curves but no local spans: the shape curve is evaluated with
         geodesic de Casteljau on (N, 3) pre-shapes in ``KendallShapes(N, weights)``, the
         reference curve on (N, 3) arrays, and the pose applied to the vertex arrays. O(N) per
         de Casteljau step: slow, and the oracle for the fast path. Evaluated ``chunk`` frames at

@@ -1,0 +1,207 @@
+"""Fast evaluators of composite Bézier curves where geodesic de Casteljau has a closed form.
+
+:class:`~morph.curves.PiecewiseBezier` evaluates any manifold's curve by geodesic de Casteljau,
+d (d + 1) / 2 Log/Exp steps per point. Two spaces the mesh morphs use all the time have much
+cheaper exact forms of the same curve:
+
+- flat spaces (R^n, SPD with the flat metric): de Casteljau with straight-line steps is the
+  Bernstein form, one matrix product per segment (:class:`BernsteinCurve`);
+- SO(3): the geodesic between two rotations is the slerp between their unit quaternions (on one
+  hemisphere), so de Casteljau runs on 4-vectors with no matrix Log/Exp (:class:`QuaternionCurve`).
+
+Both wrap a built curve and give the same points to rounding; the tests check that.
+
+Reference: K. Shoemake, *Animating rotation with quaternion curves*, SIGGRAPH 1985.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from math import comb
+
+import numpy as np
+
+from ..manifolds.so3 import matrix_to_quat, quat_to_matrix
+from .composite import PiecewiseBezier
+
+__all__ = ["BernsteinCurve", "QuaternionCurve", "bernstein", "GATHER_MAX"]
+
+#: Points of at most this many numbers (pose curves) are gathered per frame and evaluated in
+#: one batched product; larger ones (a rotation or stretch per face) one segment at a time.
+GATHER_MAX = 4096
+
+
+@lru_cache(maxsize=16)
+def _binomials(degree: int) -> tuple[np.ndarray, np.ndarray]:
+    k = np.arange(degree + 1)
+    return k, np.array([comb(degree, j) for j in k], dtype=float)
+
+
+def bernstein(degree: int, s: np.ndarray) -> np.ndarray:
+    """The Bernstein polynomials C(d, k) s^k (1 - s)^(d - k) at s.
+
+    Parameters
+    ----------
+    degree : int
+    s : array_like, shape (m,)
+
+    Returns
+    -------
+    ndarray, shape (m, degree + 1)
+    """
+    k, binom = _binomials(degree)
+    s = np.asarray(s, dtype=float)[:, None]
+    return binom * s**k * (1.0 - s) ** (degree - k)
+
+
+def _by_degree(degrees: np.ndarray, idx: np.ndarray):
+    """(degree, frames of that degree) for the segments idx of each frame."""
+    deg = degrees[idx]
+    for d in np.unique(deg):
+        yield int(d), np.flatnonzero(deg == d)
+
+
+class QuaternionCurve:
+    """A composite Bézier curve on SO(3) (or SO(3)^F) evaluated by slerp de Casteljau on unit
+    quaternions.
+
+    The geodesic of SO(3) between R and R' is the slerp between their quaternions q and ±q'
+    (the sign that makes the arc shorter), at the same parameter: the same curve as geodesic
+    de Casteljau on rotation matrices, at a fraction of the cost (no matrix Log/Exp per step).
+    Control points are converted once, with consecutive ones on the same hemisphere, and the
+    angles of the control polygon (the first de Casteljau level) are computed once too. All
+    segments of one degree are evaluated together.
+
+    Parameters
+    ----------
+    curve : PiecewiseBezier
+        A built curve on :class:`~morph.manifolds.SO3` or a power of it.
+
+    Attributes
+    ----------
+    curve : PiecewiseBezier
+    degrees : ndarray of int
+        Each segment's degree.
+    quats, arcs : dict
+        Per degree: the segments' control quaternions and control-polygon angles.
+    """
+
+    def __init__(self, curve: PiecewiseBezier):
+        self.curve = curve
+        self.degrees = np.array([len(seg) - 1 for seg in curve.segments])
+        self.quats: dict[int, np.ndarray] = {}
+        self.arcs: dict[int, tuple] = {}
+        self.slot = np.empty(len(curve.segments), dtype=int)  # position within its degree
+        for d in np.unique(self.degrees):
+            ids = np.flatnonzero(self.degrees == d)
+            q = matrix_to_quat(np.stack([curve.segments[i] for i in ids]))  # (S, d+1, .., 4)
+            for j in range(1, d + 1):
+                flip = np.sum(q[:, j] * q[:, j - 1], axis=-1) < 0
+                q[:, j][flip] *= -1
+            self.quats[int(d)] = q
+            self.arcs[int(d)] = _arc(q[:, :-1], q[:, 1:])
+            self.slot[ids] = np.arange(len(ids))
+
+    def __call__(self, ts: np.ndarray) -> np.ndarray:
+        """Rotations at times ts, shape (T, 3, 3) or (T, F, 3, 3)."""
+        return self.at(*self.curve.segment_index(ts))
+
+    def at(self, idx: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """Rotations at segment indices and local parameters (see ``segment_index``)."""
+        shape = next(iter(self.quats.values())).shape[2:]
+        out = np.empty((len(idx),) + shape)
+        small = out[0].size <= GATHER_MAX
+        groups = (_by_degree(self.degrees, idx) if small else
+                  ((int(self.degrees[i]), np.flatnonzero(idx == i)) for i in np.unique(idx)))
+        for d, sel in groups:
+            # Small points: all segments of a degree at once (gathered); large ones (a
+            # rotation per face): one segment at a time, broadcast, without gathered copies.
+            slot = self.slot[idx[sel]] if small else self.slot[idx[sel[:1]]]
+            q = self.quats[d][slot]  # (T or 1, d + 1, ..., 4)
+            arc = tuple(a[slot] for a in self.arcs[d])
+            local = s[sel].reshape((-1, 1) + (1,) * (q.ndim - 3))
+            b = _slerp(q[:, :-1], q[:, 1:], local, arc)  # polygon angles reused
+            while b.shape[1] > 1:
+                b = _slerp(b[:, :-1], b[:, 1:], local)
+            out[sel] = b[:, 0]
+        return quat_to_matrix(out)
+
+
+def _arc(q0: np.ndarray, q1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Angle θ between unit quaternions on one hemisphere (by atan2, accurate near 0), with its
+    sine and cosine, shapes (...)."""
+    c = np.sum(q0 * q1, axis=-1)
+    theta = np.arctan2(np.linalg.norm(q1 - c[..., None] * q0, axis=-1), c)
+    return theta, np.sin(theta), np.cos(theta)
+
+
+def _slerp(q0: np.ndarray, q1: np.ndarray, s: np.ndarray, arc=None) -> np.ndarray:
+    """Great-circle interpolation of unit quaternions at parameter s (broadcast).
+
+    Weights w1 = sin(sθ) / sin θ and w0 = sin((1 - s)θ) / sin θ = cos(sθ) - cos θ w1 (one sine,
+    one cosine, one division); w1 = s where sin θ vanishes (equal points)."""
+    theta, sin_theta, cos_theta = _arc(q0, q1) if arc is None else arc
+    st = s * theta
+    tiny = sin_theta < 1e-300
+    w1 = np.divide(np.sin(st), sin_theta, out=np.broadcast_to(s, st.shape).copy(),
+                   where=~tiny)
+    w0 = np.cos(st) - cos_theta * w1
+    return w0[..., None] * q0 + w1[..., None] * q1
+
+
+class BernsteinCurve:
+    """A composite Bézier curve in a flat space (R^n, SPD(3)^F with the flat metric) evaluated
+    as Bernstein-weighted sums of its control points: one matrix product per segment instead
+    of d(d + 1)/2 de Casteljau steps. The same curve (de Casteljau with straight-line steps is
+    the Bernstein form). With ``left``, (F, 3, 3), it returns ``left @ S(t)`` for the price of
+    ``S(t)``: the product is taken once, on the control points. Segments are raised to the
+    highest degree (exact in a flat space), so that all frames are one batched product.
+
+    Parameters
+    ----------
+    curve : PiecewiseBezier
+        A built curve on a flat space.
+    left : ndarray, optional
+        Matrices multiplied onto every point from the left.
+
+    Attributes
+    ----------
+    curve : PiecewiseBezier
+    degree : int
+    controls : ndarray, shape (n_segments, degree + 1, n)
+        The (raised) control points, flattened.
+    """
+
+    def __init__(self, curve: PiecewiseBezier, left: np.ndarray | None = None):
+        self.curve = curve
+        segs = curve.segments if left is None else [left @ seg for seg in curve.segments]
+        top = max(len(seg) for seg in segs) - 1
+        self.degree = top
+        self.controls = np.stack([_elevate(seg.reshape(len(seg), -1), top) for seg in segs])
+        self.shape = curve.segments[0].shape[1:]
+
+    def __call__(self, ts: np.ndarray) -> np.ndarray:
+        return self.at(*self.curve.segment_index(ts))
+
+    def at(self, idx: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """Points at segment indices and local parameters (see ``segment_index``)."""
+        weights = bernstein(self.degree, s)  # (T, d + 1)
+        if self.controls[0].size <= GATHER_MAX:
+            out = np.matmul(weights[:, None, :], self.controls[idx])[:, 0]
+        else:  # large points (one per face): no gathered copies, one product per segment
+            out = np.empty((len(idx), self.controls.shape[2]))
+            for i in np.unique(idx):
+                sel = np.flatnonzero(idx == i)
+                out[sel] = weights[sel] @ self.controls[i]
+        return out.reshape((len(idx),) + self.shape)
+
+
+def _elevate(b: np.ndarray, degree: int) -> np.ndarray:
+    """Control points (d + 1, n) of a Bézier curve raised to ``degree`` (same curve):
+    b'_j = j/(d+1) b_{j-1} + (1 - j/(d+1)) b_j, once per degree step."""
+    while len(b) - 1 < degree:
+        d1 = len(b)
+        j = np.arange(d1 + 1)[:, None] / d1
+        padded = np.concatenate([np.zeros((1,) + b.shape[1:]), b, np.zeros((1,) + b.shape[1:])])
+        b = j * padded[:-1] + (1 - j) * padded[1:]
+    return b

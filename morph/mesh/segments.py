@@ -1,0 +1,199 @@
+"""A Kendall shape curve with each segment in the span of its own control points.
+
+Geodesic de Casteljau on pre-shapes only ever forms combinations of its inputs and turns them
+by rotations, so every point of a Bézier segment with control pre-shapes B_0..B_d is
+
+    X(s) = sum_c B_c A_c(s),        A_c 3×3,
+
+and every weighted product the algorithm needs is a block of the segment's Gram matrix
+G = [B_c^T M B_e]. So each segment is evaluated as a :class:`~morph.manifolds.KeyframeSpan` over
+its own control points: coefficient arrays of at most 12 × 3 and a 12 × 12 Gram, whatever the
+numbers of keyframes and vertices, and the frames of all segments go through one vectorised de
+Casteljau (one Gram per frame). The gauge fix of :mod:`morph.mesh.morph` (turning each point onto
+the reference curve) needs only the cross products with the reference segment's control points,
+H = [B_c^T M R_e], also 12 × 12. A frame's vertices are the segment's (N × 3(d + 1)) basis times
+its coefficients: one GEMM per segment for all of its frames.
+
+This is what makes the cost of a frame independent of the number of keyframes K (a span of all
+keyframes costs O(K) per vertex and O(K^2) per step).
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+
+import numpy as np
+
+from ..curves import PiecewiseBezier, bernstein, de_casteljau_batch
+from ..manifolds import KeyframeSpan, rotation_from_cross
+from ..manifolds.base import sinc
+from .frames import physical_memory
+
+__all__ = ["SegmentSpans", "BLOCKS"]
+
+#: Control points of a cubic segment: the most any segment has (12 coefficient rows).
+BLOCKS = 4
+_ROWS = 3 * BLOCKS
+#: Unit coefficients: control point c of a segment is the identity block at rows 3c..3c+2.
+_UNIT = np.zeros((BLOCKS, _ROWS, 3))
+for _c in range(BLOCKS):
+    _UNIT[_c, 3 * _c : 3 * _c + 3] = np.eye(3)
+
+
+class SegmentSpans:
+    """The Kendall shape curve and its gauge reference, segment by segment on local spans.
+
+    Parameters
+    ----------
+    shape_curve : PiecewiseBezier
+        The C1 curve on :class:`~morph.manifolds.KendallShapes` (control points (N, 3)
+        pre-shapes).
+    reference_curve : PiecewiseBezier
+        The gauge reference: a Euclidean curve of (N, 3) arrays with the same knots.
+    weights : ndarray, shape (N,)
+        The weights of the shape metric.
+
+    Attributes
+    ----------
+    times : ndarray, shape (S + 1,)
+    closed : bool
+    degrees, reference_degrees : ndarray of int, shape (S,)
+    bases : list of ndarray
+        Segment k's control points side by side and a column of ones, (N, 3 (d_k + 1) + 1):
+        column 3c + a is coordinate a of control point c (the ones add a frame's offset in
+        the same product).
+    grams, reference_cross : ndarray, shape (S, 12, 12)
+        B^T M B and B^T M R per segment, zero-padded to four blocks.
+    """
+
+    #: Bytes of Kronecker-expanded bases kept (least recently used dropped first): at most
+    #: 1 GiB and a sixteenth of the machine's memory. A segment's is ~936 bytes per vertex.
+    EXPANDED_CACHE_BYTES = min(2**30, physical_memory() // 16)
+    #: From this many frames of one segment on, they come from one GEMM with the segment's
+    #: Kronecker-expanded basis (else one small product per frame).
+    EXPANDED_MIN_FRAMES = 12
+
+    def __init__(self, shape_curve: PiecewiseBezier, reference_curve: PiecewiseBezier,
+                 weights: np.ndarray):
+        self.times, self.closed = shape_curve.times, shape_curve.closed
+        n_seg = len(shape_curve.segments)
+        self.degrees = np.array([len(b) - 1 for b in shape_curve.segments])
+        self.reference_degrees = np.array([len(r) - 1 for r in reference_curve.segments])
+        self.grams = np.zeros((n_seg, _ROWS, _ROWS))
+        self.reference_cross = np.zeros((n_seg, _ROWS, _ROWS))
+        self.bases = []
+        for k, (b, r) in enumerate(zip(shape_curve.segments, reference_curve.segments,
+                                       strict=True)):
+            n = b.shape[1]
+            nb, nr = 3 * len(b), 3 * len(r)
+            basis = np.empty((n, nb + 1))
+            basis[:, :nb] = b.transpose(1, 0, 2).reshape(n, nb)
+            basis[:, nb] = 1.0
+            weighted = weights[:, None] * basis[:, :nb]
+            self.grams[k, :nb, :nb] = basis[:, :nb].T @ weighted
+            self.reference_cross[k, :nb, :nr] = weighted.T @ r.transpose(1, 0, 2).reshape(n, -1)
+            self.bases.append(basis)
+        self._expanded: OrderedDict = OrderedDict()
+        # De Casteljau's first level runs along the geodesics between consecutive control
+        # points, which do not depend on s: their Logs (coefficients) are computed once.
+        self.first_logs = np.zeros((n_seg, BLOCKS - 1, _ROWS, 3))
+        for d in np.unique(self.degrees):
+            sel = np.flatnonzero(self.degrees == d)
+            span = KeyframeSpan.from_gram(self.grams[sel][:, None])
+            self.first_logs[sel, :d] = span.log(_UNIT[None, :d], _UNIT[None, 1 : d + 1])
+        self.first_angles = np.sqrt(np.maximum(np.einsum(
+            "skij,skij->sk", self.first_logs,
+            self.grams[:, None] @ self.first_logs), 0.0))
+
+    @property
+    def n_vertices(self) -> int:
+        return self.bases[0].shape[0]
+
+    def control_points(self, k: int) -> np.ndarray:
+        """Control pre-shapes of segment k, shape (d + 1, N, 3)."""
+        basis = self.bases[k][:, :-1]
+        return basis.reshape(len(basis), -1, 3).transpose(1, 0, 2)
+
+    def coefficients(self, idx: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """Gauge-fixed coefficients Z (F, 12, 3) of the shape curve at segments idx and local
+        parameters s (:func:`~morph.curves.segment_index`): the pre-shape of frame f is
+        ``bases[idx[f]][:, :-1] @ Z[f, :3 (d + 1)]``."""
+        z = np.empty((len(s), _ROWS, 3))
+        deg = self.degrees[idx]
+        for d in np.unique(deg):
+            sel = np.flatnonzero(deg == d)
+            k, t = idx[sel], s[sel][:, None]
+            # First level: Exp_{B_c}(t Log_{B_c} B_{c+1}) = cos(t θ) B_c + sinc(t θ) t Log.
+            angle = t * self.first_angles[k, :d]
+            level = (np.cos(angle)[..., None, None] * _UNIT[:d]
+                     + (sinc(angle) * t)[..., None, None] * self.first_logs[k, :d])
+            span = KeyframeSpan.from_gram(self.grams[k][:, None])
+            z[sel] = de_casteljau_batch(span, level, s[sel])
+        # The reference curve's point as coefficients over its own control points (Bernstein
+        # weights times identity blocks), then the rotation onto it.
+        ref = np.zeros((len(s), _ROWS, 3))
+        rdeg = self.reference_degrees[idx]
+        for d in np.unique(rdeg):
+            sel = np.flatnonzero(rdeg == d)
+            ref[sel] = np.einsum("fc,cij->fij", bernstein(int(d), s[sel]), _UNIT[: d + 1])
+        cross = np.swapaxes(z, -1, -2) @ (self.reference_cross[idx] @ ref)
+        return z @ rotation_from_cross(cross)
+
+    def vertices(self, idx: np.ndarray, b: np.ndarray, offset: np.ndarray,
+                 dtype: np.dtype) -> np.ndarray:
+        """Frames ``bases[idx[f]] @ b[f] + offset[f]``, shape (F, N, 3), in ``dtype``.
+
+        b : (F, 12, 3) coefficients, offset : (F, 3). Frames of one segment come from one GEMM.
+        """
+        n = self.n_vertices
+        out = np.empty((len(idx), n, 3), dtype=dtype)
+        order = np.argsort(idx, kind="stable")
+        bounds = np.flatnonzero(np.diff(idx[order])) + 1
+        for group in np.split(order, bounds):
+            if group.size == 0:
+                continue
+            k = int(idx[group[0]])
+            rows = 3 * (self.degrees[k] + 1)
+            coef = b[group, :rows].astype(dtype, copy=False)
+            if (len(group) >= self.EXPANDED_MIN_FRAMES
+                    and self._expanded_bytes(k, dtype) <= self.EXPANDED_CACHE_BYTES):
+                flat = np.concatenate([coef.reshape(len(group), -1),
+                                       offset[group].astype(dtype, copy=False)], axis=1)
+                first = int(group[0])
+                if group[-1] - first + 1 == len(group):  # consecutive frames: straight into out
+                    np.matmul(flat, self._expanded_basis(k, dtype),
+                              out=out[first : first + len(group)].reshape(len(group), 3 * n))
+                else:
+                    out[group] = (flat @ self._expanded_basis(k, dtype)).reshape(-1, n, 3)
+            else:  # one small product per frame, offset included, written in place
+                basis = self.bases[k].astype(dtype, copy=False)
+                for f, c in zip(group, coef, strict=True):
+                    np.matmul(basis, np.vstack([c, offset[f]]).astype(dtype, copy=False),
+                              out=out[f])
+        return out
+
+    def _expanded_bytes(self, k: int, dtype: np.dtype) -> int:
+        n, cols = self.bases[k].shape
+        cols -= 1
+        return (3 * cols + 3) * 3 * n * np.dtype(dtype).itemsize
+
+    def _expanded_basis(self, k: int, dtype: np.dtype) -> np.ndarray:
+        """Segment k's basis Kronecker-expanded, E[(3c + a, j), (n, i)] = B_c[n, a] δ_ij, with
+        three rows of ones for the offset: a whole frame is one row times it."""
+        key = (k, np.dtype(dtype))
+        if key in self._expanded:
+            self._expanded.move_to_end(key)
+            return self._expanded[key]
+        basis = self.bases[k][:, :-1]
+        n, cols = basis.shape
+        expanded = np.zeros((cols, 3, n, 3), dtype=dtype)
+        for i in range(3):
+            expanded[:, i, :, i] = basis.T
+        ones = np.zeros((3, n, 3), dtype=dtype)
+        for i in range(3):
+            ones[i, :, i] = 1.0
+        matrix = np.concatenate([expanded.reshape(3 * cols, 3 * n), ones.reshape(3, 3 * n)])
+        self._expanded[key] = matrix
+        while sum(m.nbytes for m in self._expanded.values()) > self.EXPANDED_CACHE_BYTES:
+            self._expanded.popitem(last=False)
+        return matrix
