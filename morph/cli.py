@@ -46,6 +46,8 @@ class Terminated(BaseException):
         super().__init__(signum)
         self.signum = signum
 DEMO_SET = "starfish"
+#: Render worker processes by default (see benchmarks/RESULTS.md, "Rendering on every core").
+DEFAULT_JOBS = 1
 
 
 class _Parser(argparse.ArgumentParser):
@@ -175,6 +177,17 @@ def _add_render_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--compare", choices=BLENDS + SPACES,
                    help="render side by side: a vertex blend, or the morph in another space")
     _add_look_options(p)
+    _add_parallel_options(p)
+
+
+def _add_parallel_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("parallel")
+    g.add_argument("--jobs", type=_number(int, 0, 1024), default=DEFAULT_JOBS, metavar="N",
+                   help="render worker processes, each rendering chunks of frames (0: one per "
+                        "available core)")
+    g.add_argument("--scheduler", metavar="ADDRESS",
+                   help="render on the workers of this dask.distributed scheduler, e.g. "
+                        "tcp://host:8786")
 
 
 def _add_output_options(g) -> None:
@@ -283,7 +296,8 @@ def _animate(args, keyframes=None) -> int:
         if args.compare:
             compare = _build_compare(args, morph)
         info = render_morph(morph, writer, n_frames=n_frames, fps=args.fps,
-                            compare=compare, camera=camera, style=style, quiet=args.quiet)
+                            compare=compare, camera=camera, style=style, quiet=args.quiet,
+                            jobs=args.jobs, scheduler=args.scheduler)
     except BaseException:
         writer.discard()
         raise
@@ -402,7 +416,8 @@ def cmd_modes(args) -> int:
                        for i in range(n_modes))
         camera, style = _camera_and_style(args, labels)
         info = render_frames(mode_frames(), faces, writer, n_frames=args.frames, bounds=bounds,
-                             fps=args.fps, camera=camera, style=style, quiet=args.quiet)
+                             fps=args.fps, camera=camera, style=style, quiet=args.quiet,
+                             jobs=args.jobs, scheduler=args.scheduler)
     except BaseException:
         writer.discard()
         raise
@@ -425,7 +440,7 @@ def cmd_demo(args) -> int:
         pose="interpolate", weights="area", fps=20.0, duration=None, frames=args.frames,
         size=args.size, compare="linear", background="white", color="#d8a47f", flat=False,
         edges=False, azimuth=30.0, elevation=35.0, zoom=1.1, up="y", camera_position=None,
-        quiet=args.quiet, force=False)
+        quiet=args.quiet, force=False, jobs=DEFAULT_JOBS, scheduler=None)
     return _animate(ns, keyframes)
 
 
@@ -508,6 +523,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="frames of one oscillation")
     _add_weights_option(g)
     _add_look_options(p)
+    _add_parallel_options(p)
 
     p = add("demo", cmd_demo, "morph the bundled starfish keyframes next to a linear blend")
     p.add_argument("-o", "--output", type=Path, metavar="OUT",

@@ -21,13 +21,12 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..mesh import KeyframeMorph
 from ..output import AtomicFile
+from .parallel import SceneSpec, available_cores, render_parallel
+from .plotter import Scene
 from .writers import Mp4Writer, open_writer, output_kind
 
-# Without a display VTK would first try X and warn; go straight to EGL (Mesa, on the CPU).
-os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
-
 __all__ = ["UP_AXES", "Camera", "RenderStyle", "RenderInfo", "render_frames", "render_morph",
-           "render_still", "frame_bounds", "check_color"]
+           "render_still", "frame_bounds", "check_color", "check_jobs"]
 
 UP_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 
@@ -217,78 +216,6 @@ def frame_bounds(frames: Iterable[np.ndarray], used: np.ndarray | None = None) -
     return np.stack([lo, hi])
 
 
-def _vertex_normals(points: np.ndarray, faces: np.ndarray, incidence) -> np.ndarray:
-    """Area-weighted vertex normals: sum of the (unnormalised) normals of the adjacent faces."""
-    a, b, c = points[faces[:, 0]], points[faces[:, 1]], points[faces[:, 2]]
-    n = incidence @ np.cross(b - a, c - a)
-    norm = np.linalg.norm(n, axis=1, keepdims=True)
-    return n / np.where(norm > 0, norm, 1.0)
-
-
-class Scene:
-    """A pyvista plotter with one mesh per panel, a fixed camera, updated frame by frame."""
-
-    def __init__(self, faces: np.ndarray, n_vertices: int, panels: int, bounds: np.ndarray,
-                 camera: Camera, style: RenderStyle):
-        import pyvista as pv
-        import scipy.sparse as sp
-
-        w, h = style.size
-        self.faces = faces
-        self.plotter = pv.Plotter(off_screen=True, shape=(1, panels), window_size=(w, h),
-                                  border=False)
-        self.plotter.set_background(style.background)
-        cells = np.c_[np.full(len(faces), 3), faces].ravel()
-        rows = faces.ravel()
-        cols = np.repeat(np.arange(len(faces)), 3)
-        self.incidence = sp.csr_matrix((np.ones(len(rows)), (rows, cols)),
-                                       shape=(n_vertices, len(faces)))
-        self.smooth = style.smooth
-        self.meshes = []
-        position = camera.resolve(bounds, aspect=(w / panels) / h)
-        for i in range(panels):
-            self.plotter.subplot(0, i)
-            mesh = pv.PolyData(np.zeros((n_vertices, 3)), cells)
-            actor = self.plotter.add_mesh(mesh, color=style.color, smooth_shading=False,
-                                          show_edges=style.edges, specular=0.3,
-                                          specular_power=20, reset_camera=False)
-            if style.smooth:
-                actor.prop.interpolation = "gouraud"
-            if i < len(style.labels):
-                font = int(np.clip(w / panels / 32, 6, 14))  # labels scale with the panel
-                self.plotter.add_text(style.labels[i], position="upper_edge", font_size=font,
-                                      color="black" if style.background == "white" else "white")
-            self.plotter.camera_position = position
-            # Near/far planes from the union bounds, once: VTK would otherwise keep the range it
-            # computed for the empty mesh and clip the frames.
-            eye, focus = np.array(position[0]), np.array(position[1])
-            dist = float(np.linalg.norm(eye - focus))
-            radius = float(np.linalg.norm(bounds[1] - bounds[0])) / 2 + 1e-12
-            self.plotter.camera.clipping_range = (max(dist - 1.5 * radius, 1e-3 * dist),
-                                                  dist + 1.5 * radius)
-            self.meshes.append(mesh)
-        self.camera_position = position
-
-    def render(self, points: Sequence[np.ndarray]) -> np.ndarray:
-        for mesh, x in zip(self.meshes, points, strict=True):
-            mesh.points = x
-            if self.smooth:
-                mesh.point_data["Normals"] = _vertex_normals(x, self.faces, self.incidence)
-                mesh.point_data.active_normals_name = "Normals"
-        self.plotter.render()
-        return self.plotter.screenshot(return_img=True)
-
-    def cameras(self) -> list:
-        out = []
-        for i in range(len(self.meshes)):
-            self.plotter.subplot(0, i)
-            out.append(tuple(map(tuple, self.plotter.camera_position)))
-        return out
-
-    def close(self) -> None:
-        self.plotter.close()
-
-
 @dataclass(frozen=True)
 class RenderInfo:
     """What a render wrote.
@@ -306,6 +233,23 @@ class RenderInfo:
     n_frames: int
     size: tuple[int, int]
     cameras: tuple = ()
+
+
+def check_jobs(jobs: object) -> int:
+    """The number of render workers: a positive integer, or 0 for one per available core.
+
+    Parameters
+    ----------
+    jobs : int
+
+    Returns
+    -------
+    int
+    """
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 0:
+        raise InvalidInputError(f"`jobs` must be 0 (one per core) or a positive integer, "
+                                f"got {jobs!r}")
+    return jobs or available_cores()
 
 
 def _open(out, fps: float, style: RenderStyle, inputs: Iterable, force: bool):
@@ -335,6 +279,8 @@ def render_frames(
     quiet: bool = False,
     inputs: Iterable = (),
     force: bool = False,
+    jobs: int = 1,
+    scheduler: str | None = None,
 ) -> RenderInfo:
     """Render frames (each a sequence of one (N, 3) array per panel) into out (.gif/.mp4/folder).
 
@@ -360,12 +306,19 @@ def render_frames(
     quiet : bool, default: False
     inputs : iterable of paths, optional
     force : bool, default: False
+    jobs : int, default: 1
+        Worker processes rendering chunks of frames, each with its own plotter (0: one per
+        available core); the pictures are the same as with one (see
+        :mod:`morph.render.parallel`).
+    scheduler : str, optional
+        Render on the workers of this ``dask.distributed`` scheduler instead.
 
     Returns
     -------
     RenderInfo
     """
     camera, style = camera or Camera(), style or RenderStyle()
+    jobs = check_jobs(jobs)
     w, h = style.size
     writer = _open(out, fps, style, inputs, force)
     scene = None
@@ -377,13 +330,25 @@ def render_frames(
         first = next(frames, None)
         if first is None:
             raise InvalidInputError("no frames to render")
-        scene = Scene(faces, len(first[0]), len(first), bounds, camera, style)
-        cameras = tuple(scene.cameras())
         progress = _Progress(n_frames, quiet)
-        for pts in itertools.chain([first], frames):
-            writer.append(scene.render(pts))
-            count += 1
-            progress.step()
+        if jobs == 1 and scheduler is None:
+            scene = Scene(faces, len(first[0]), len(first), bounds, camera, style)
+            cameras = tuple(scene.cameras())
+            for pts in itertools.chain([first], frames):
+                writer.append(scene.render(pts))
+                count += 1
+                progress.step()
+        else:
+            spec = SceneSpec(np.asarray(faces), len(first[0]), len(first), np.asarray(bounds),
+                             camera, style, mesa_threads=max(1, available_cores() // jobs))
+
+            def write(img: np.ndarray) -> None:
+                writer.append(img)
+                progress.step()
+
+            count, cams = render_parallel(itertools.chain([first], frames), spec, write,
+                                          jobs=jobs, scheduler=scheduler)
+            cameras = tuple(cams)
         path = writer.commit()
     except BaseException:
         # Any failure, Ctrl-C and SIGTERM included: no partial output.
@@ -412,6 +377,8 @@ def render_morph(
     style: RenderStyle | None = None,
     quiet: bool = False,
     force: bool = False,
+    jobs: int = 1,
+    scheduler: str | None = None,
 ) -> RenderInfo:
     """Render a :class:`~morph.MeshMorph` (and, side by side, a ``compare`` morph of the same
     keyframes, e.g. the linear blend) into an animation. The morph's keyframe files are never
@@ -428,12 +395,17 @@ def render_morph(
     style : RenderStyle, optional
     quiet : bool, default: False
     force : bool, default: False
+    jobs : int, default: 1
+        Render worker processes (see :func:`render_frames`).
+    scheduler : str, optional
+        A ``dask.distributed`` scheduler address to render on.
 
     Returns
     -------
     RenderInfo
     """
     style = style or RenderStyle()
+    check_jobs(jobs)
     writer = _open(out, fps, style, morph.source_paths, force)
     try:
         ts = morph.sample_times(n_frames)
@@ -445,7 +417,8 @@ def render_morph(
                                    "labels": (morph_label(morph), morph_label(compare))})
         frames = zip(*(m.iter_frames(ts, chunk=16) for m in morphs), strict=True)
         return render_frames(frames, morph.faces, writer, n_frames=n_frames, bounds=bounds,
-                             fps=fps, camera=camera, style=style, quiet=quiet)
+                             fps=fps, camera=camera, style=style, quiet=quiet, jobs=jobs,
+                             scheduler=scheduler)
     except BaseException:
         writer.discard()
         raise

@@ -1,0 +1,221 @@
+"""Rendering on every core, or on a Dask cluster: chunks of frames, each worker its own plotter.
+
+Software GL (Mesa's llvmpipe) renders one frame with a few threads and leaves most of a large
+machine idle. Here the frames are cut into contiguous chunks of :data:`CHUNK`; worker processes,
+each with its own offscreen :class:`~morph.render.plotter.Scene` built once, render them and send
+back the images, which the calling process writes in order (so the encoder overlaps with the
+rendering). Every worker renders with the same scene, camera and style, so the pictures are
+bit-identical to rendering in one process. Mesa's thread count is set per worker
+(``LP_NUM_THREADS`` = cores / workers) so that the workers do not oversubscribe the machine.
+
+Local workers come from ``multiprocessing`` (forked on Linux: they start in milliseconds and do
+not re-run the caller's script; elsewhere spawned, which needs the usual ``__main__`` guard); at
+most two chunks per worker are in flight, so memory does
+not grow with the number of frames. Workers ignore SIGINT (the terminal sends it to the whole
+process group): the calling process stops them on any error, Ctrl-C or SIGTERM, and nothing is
+left running. With a ``dask.distributed`` scheduler address the same chunks go to the cluster's
+workers (start them with one thread each: ``dask worker ADDRESS --nthreads 1``).
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+import sys
+import threading
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInputError
+
+__all__ = ["SceneSpec", "render_parallel", "render_chunk", "available_cores", "CHUNK"]
+
+#: Frames per task.
+CHUNK = 8
+#: Chunks in flight per worker.
+IN_FLIGHT = 2
+
+
+def available_cores() -> int:
+    """Cores this process may run on (its CPU affinity, else the machine's count)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+@dataclass(frozen=True)
+class SceneSpec:
+    """Everything a worker needs to build the plotter: the same for every worker.
+
+    Attributes
+    ----------
+    faces : ndarray, shape (M, 3)
+    n_vertices, panels : int
+    bounds : ndarray, shape (2, 3)
+    camera : Camera
+    style : RenderStyle
+    mesa_threads : int
+        llvmpipe threads per worker (``LP_NUM_THREADS``).
+    """
+
+    faces: np.ndarray
+    n_vertices: int
+    panels: int
+    bounds: np.ndarray
+    camera: object
+    style: object
+    mesa_threads: int = 1
+
+
+# One scene per worker process (and per spec: a Dask worker may serve several renders), built
+# on first use; the lock keeps a multi-threaded worker from driving one plotter twice at once.
+_SCENES: dict[int, object] = {}
+_LOCK = threading.Lock()
+
+
+def _scene(spec: SceneSpec):
+    from .plotter import Scene
+
+    key = id(spec)
+    if key not in _SCENES:
+        # Before the first GL context of this process: Mesa reads it then.
+        os.environ["LP_NUM_THREADS"] = str(spec.mesa_threads)
+        _SCENES.clear()  # a new render: the previous one's plotter is not needed any more
+        _SCENES[key] = (spec, Scene(spec.faces, spec.n_vertices, spec.panels, spec.bounds,
+                                    spec.camera, spec.style))
+    return _SCENES[key][1]
+
+
+def render_chunk(spec: SceneSpec, chunk: np.ndarray) -> tuple[list[np.ndarray], list]:
+    """Render a chunk of frames, shape (F, panels, N, 3), with this process's plotter for
+    ``spec``; return the images and the panels' camera positions."""
+    with _LOCK:
+        scene = _scene(spec)
+        return [scene.render(list(points)) for points in chunk], scene.cameras()
+
+
+def _init_worker(spec: SceneSpec) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when to stop
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    global _WORKER_SPEC
+    _WORKER_SPEC = spec
+
+
+_WORKER_SPEC: SceneSpec | None = None
+
+
+def _render_in_worker(chunk: np.ndarray):
+    return render_chunk(_WORKER_SPEC, chunk)
+
+
+def _chunks(frames: Iterable[Sequence[np.ndarray]]) -> Iterator[np.ndarray]:
+    block = []
+    for pts in frames:
+        block.append(np.stack([np.asarray(p, dtype=float) for p in pts]))
+        if len(block) == CHUNK:
+            yield np.stack(block)
+            block = []
+    if block:
+        yield np.stack(block)
+
+
+def _context():
+    # fork: workers start in milliseconds with the libraries already imported, and the
+    # caller's script is not re-run (spawn and forkserver re-import __main__). The parent has
+    # no plotter of its own while the workers render.
+    if sys.platform.startswith("linux"):
+        return multiprocessing.get_context("fork")
+    return multiprocessing.get_context("spawn")  # pragma: no cover - needs a __main__ guard
+
+
+def render_parallel(frames: Iterable[Sequence[np.ndarray]], spec: SceneSpec,
+                    write: Callable[[np.ndarray], None], *, jobs: int = 2,
+                    scheduler: str | None = None) -> tuple[int, list]:
+    """Render ``frames`` (one array per panel each) with ``jobs`` worker processes, or on the
+    Dask cluster at ``scheduler``, calling ``write`` on each image in order.
+
+    Parameters
+    ----------
+    frames : iterable of sequences of ndarray
+    spec : SceneSpec
+    write : callable
+        Called with each RGB image, in frame order.
+    jobs : int, default: 2
+        Local worker processes (ignored with ``scheduler``).
+    scheduler : str, optional
+        A ``dask.distributed`` scheduler address (``tcp://host:8786``).
+
+    Returns
+    -------
+    n_frames : int
+    cameras : list
+        The panels' camera positions.
+    """
+    if scheduler is not None:
+        return _render_on_dask(frames, spec, write, scheduler)
+    if jobs < 1:
+        raise InvalidInputError(f"`jobs` must be at least 1, got {jobs}")
+    pool = _context().Pool(jobs, initializer=_init_worker, initargs=(spec,))
+    try:
+        count, cameras = _stream(frames, lambda c: pool.apply_async(_render_in_worker, (c,)),
+                                 lambda r: r.get(), jobs, write)
+        pool.close()
+        pool.join()
+        return count, cameras
+    finally:
+        # Any failure, Ctrl-C or SIGTERM: stop every worker now (terminate is a no-op after a
+        # clean close and join).
+        pool.terminate()
+        pool.join()
+
+
+def _stream(frames, submit, result, workers: int, write) -> tuple[int, list]:
+    """Submit chunks with at most IN_FLIGHT per worker outstanding; write results in order."""
+    pending: deque = deque()
+    count, cameras = 0, []
+    chunks = _chunks(frames)
+    exhausted = False
+    while True:
+        while not exhausted and len(pending) < IN_FLIGHT * workers:
+            chunk = next(chunks, None)
+            if chunk is None:
+                exhausted = True
+            else:
+                pending.append(submit(chunk))
+        if not pending:
+            return count, cameras
+        images, cameras = result(pending.popleft())
+        for img in images:
+            write(img)
+            count += 1
+
+
+def _render_on_dask(frames, spec: SceneSpec, write, scheduler: str) -> tuple[int, list]:
+    try:
+        from distributed import Client
+    except ImportError:
+        raise InvalidInputError(
+            "`scheduler` needs dask.distributed: pip install 'morph[dask]'") from None
+    try:
+        client = Client(scheduler, timeout="10s", set_as_default=False)
+    except (OSError, TimeoutError) as exc:
+        raise InvalidInputError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+    futures: list = []
+    try:
+        workers = max(1, len(client.scheduler_info().get("workers", {})))
+        remote_spec = client.scatter(spec, broadcast=True)
+
+        def submit(chunk):
+            fut = client.submit(render_chunk, remote_spec, chunk, pure=False)
+            futures.append(fut)
+            return fut
+
+        return _stream(frames, submit, lambda f: f.result(), workers, write)
+    finally:
+        client.cancel(futures)
+        client.close()

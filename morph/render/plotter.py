@@ -1,0 +1,85 @@
+"""The offscreen plotter: one pyvista mesh per panel, a fixed camera, updated frame by frame."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+
+import numpy as np
+
+# Without a display VTK would first try X and warn; go straight to EGL (Mesa, on the CPU).
+os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+
+__all__ = ["Scene"]
+
+
+def _vertex_normals(points: np.ndarray, faces: np.ndarray, incidence) -> np.ndarray:
+    """Area-weighted vertex normals: sum of the (unnormalised) normals of the adjacent faces."""
+    a, b, c = points[faces[:, 0]], points[faces[:, 1]], points[faces[:, 2]]
+    n = incidence @ np.cross(b - a, c - a)
+    norm = np.linalg.norm(n, axis=1, keepdims=True)
+    return n / np.where(norm > 0, norm, 1.0)
+
+
+class Scene:
+    """A pyvista plotter with one mesh per panel, a fixed camera, updated frame by frame."""
+
+    def __init__(self, faces: np.ndarray, n_vertices: int, panels: int, bounds: np.ndarray,
+                 camera: Camera, style: RenderStyle):
+        import pyvista as pv
+        import scipy.sparse as sp
+
+        w, h = style.size
+        self.faces = faces
+        self.plotter = pv.Plotter(off_screen=True, shape=(1, panels), window_size=(w, h),
+                                  border=False)
+        self.plotter.set_background(style.background)
+        cells = np.c_[np.full(len(faces), 3), faces].ravel()
+        rows = faces.ravel()
+        cols = np.repeat(np.arange(len(faces)), 3)
+        self.incidence = sp.csr_matrix((np.ones(len(rows)), (rows, cols)),
+                                       shape=(n_vertices, len(faces)))
+        self.smooth = style.smooth
+        self.meshes = []
+        position = camera.resolve(bounds, aspect=(w / panels) / h)
+        for i in range(panels):
+            self.plotter.subplot(0, i)
+            mesh = pv.PolyData(np.zeros((n_vertices, 3)), cells)
+            actor = self.plotter.add_mesh(mesh, color=style.color, smooth_shading=False,
+                                          show_edges=style.edges, specular=0.3,
+                                          specular_power=20, reset_camera=False)
+            if style.smooth:
+                actor.prop.interpolation = "gouraud"
+            if i < len(style.labels):
+                font = int(np.clip(w / panels / 32, 6, 14))  # labels scale with the panel
+                self.plotter.add_text(style.labels[i], position="upper_edge", font_size=font,
+                                      color="black" if style.background == "white" else "white")
+            self.plotter.camera_position = position
+            # Near/far planes from the union bounds, once: VTK would otherwise keep the range it
+            # computed for the empty mesh and clip the frames.
+            eye, focus = np.array(position[0]), np.array(position[1])
+            dist = float(np.linalg.norm(eye - focus))
+            radius = float(np.linalg.norm(bounds[1] - bounds[0])) / 2 + 1e-12
+            self.plotter.camera.clipping_range = (max(dist - 1.5 * radius, 1e-3 * dist),
+                                                  dist + 1.5 * radius)
+            self.meshes.append(mesh)
+        self.camera_position = position
+
+    def render(self, points: Sequence[np.ndarray]) -> np.ndarray:
+        for mesh, x in zip(self.meshes, points, strict=True):
+            mesh.points = x
+            if self.smooth:
+                mesh.point_data["Normals"] = _vertex_normals(x, self.faces, self.incidence)
+                mesh.point_data.active_normals_name = "Normals"
+        self.plotter.render()
+        return self.plotter.screenshot(return_img=True)
+
+    def cameras(self) -> list:
+        out = []
+        for i in range(len(self.meshes)):
+            self.plotter.subplot(0, i)
+            out.append(tuple(map(tuple, self.plotter.camera_position)))
+        return out
+
+    def close(self) -> None:
+        self.plotter.close()
