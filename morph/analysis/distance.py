@@ -12,11 +12,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..manifolds import kabsch_from_cross
+from ..manifolds import KendallShapes, kabsch_from_cross
 from ..types import MeshLike, Shapes, Weights
+from .cluster import check_client
 from .inputs import as_shapes, shape_space
 
-__all__ = ["shape_distance", "distance_matrix", "DISTANCE_KINDS"]
+__all__ = ["shape_distance", "distance_matrix", "pair_distances", "block_pairs",
+           "DISTANCE_KINDS"]
 
 DISTANCE_KINDS = ("riemannian", "partial", "full")
 
@@ -57,7 +59,7 @@ def shape_distance(a: MeshLike, b: MeshLike, *, weights: Weights = None,
 
 
 def distance_matrix(shapes: Shapes, *, weights: Weights = None,
-                    kind: str = "riemannian") -> np.ndarray:
+                    kind: str = "riemannian", client=None, block: int = 512) -> np.ndarray:
     """Pairwise shape distances, shape (n, n), symmetric with a zero diagonal.
 
     Vectorised: all the cross-covariances Z_a^T W Z_b come from one matrix product (the Gram
@@ -65,31 +67,88 @@ def distance_matrix(shapes: Shapes, *, weights: Weights = None,
     is O(n^2 k dim^2) flops in BLAS with no Python loop over pairs. Near-zero distances, where the
     trace formula loses digits (below ~1e-4), are recomputed from the aligned configurations.
 
+    With a ``dask.distributed`` ``client``, the pairs are computed on the cluster's workers in
+    blocks of ``block`` x ``block`` shapes (each block of pre-shapes is sent once and reused by
+    its row of blocks): the O(n^2) work is spread, the pre-shapes and the result stay here.
+
     Parameters
     ----------
     shapes : sequence of paths, meshes or (k, m) arrays
     weights : "area", "uniform", array_like or None, default: None
         See :mod:`morph.analysis.inputs`.
     kind : {"riemannian", "partial", "full"}, default: "riemannian"
+    client : distributed.Client, optional
+    block : int, default: 512
+        Shapes per block with a ``client``.
 
     Returns
     -------
     ndarray, shape (n, n)
     """
+    _convert(np.zeros(1), kind)  # check `kind` before any work
     xs, w = as_shapes(shapes, weights)
-    n, k, d = xs.shape
     m = shape_space(xs, w)
     z = m.project(xs)
-    flat = z.transpose(1, 0, 2).reshape(k, n * d)
-    gram = flat.T @ (m.weights[:, None] * flat)
-    cross = gram.reshape(n, d, n, d).transpose(0, 2, 1, 3)  # cross[a, b] = Z_a^T W Z_b
+    if client is None:
+        rho = pair_distances(z, z, m.weights, same=True)
+    else:
+        rho = block_pairs(client, z, m.weights, block)
+    rho = (rho + rho.T) / 2
+    np.fill_diagonal(rho, 0.0)
+    return _convert(rho, kind)
+
+
+def pair_distances(za: np.ndarray, zb: np.ndarray, weights: np.ndarray,
+                   same: bool = False) -> np.ndarray:
+    """Riemannian distances ρ between every pre-shape of za (na, k, m) and of zb (nb, k, m),
+    shape (na, nb); ``same``: za is zb (only pairs above the diagonal are recomputed where the
+    trace formula is inaccurate).
+
+    Parameters
+    ----------
+    za, zb : ndarray
+    weights : ndarray, shape (k,)
+    same : bool, default: False
+
+    Returns
+    -------
+    ndarray, shape (na, nb)
+    """
+    na, k, d = za.shape
+    nb = len(zb)
+    fa = za.transpose(1, 0, 2).reshape(k, na * d)
+    fb = zb.transpose(1, 0, 2).reshape(k, nb * d)
+    gram = fa.T @ (weights[:, None] * fb)
+    cross = gram.reshape(na, d, nb, d).transpose(0, 2, 1, 3)  # cross[a, b] = Z_a^T W Z_b
     _, s = kabsch_from_cross(np.swapaxes(cross, -1, -2))  # rotation of Z_b onto Z_a
     sigma = np.clip(s.sum(-1), -1.0, 1.0)
     rho = 2.0 * np.arctan2(np.sqrt(np.maximum(2 - 2 * sigma, 0)), np.sqrt(2 + 2 * sigma))
     # The trace formula gives rho to ~1e-16 / rho: below ~1e-4 recompute from the configurations.
-    close = np.argwhere(np.triu(sigma > 1 - 1e-8, 1))
-    for i, j in close:  # few pairs: recompute accurately
-        rho[i, j] = rho[j, i] = m.dist(z[i], z[j])
-    rho = (rho + rho.T) / 2
-    np.fill_diagonal(rho, 0.0)
-    return _convert(rho, kind)
+    close = sigma > 1 - 1e-8
+    if same:
+        close = np.triu(close, 1)
+    space = KendallShapes(k, d, weights=weights)
+    for i, j in np.argwhere(close):  # few pairs: recompute accurately
+        rho[i, j] = space.dist(za[i], zb[j])
+        if same:
+            rho[j, i] = rho[i, j]
+    return rho
+
+
+def block_pairs(client, z: np.ndarray, weights: np.ndarray, block: int) -> np.ndarray:
+    """ρ for all pairs of pre-shapes z (n, k, m), computed by ``client``'s workers in blocks."""
+    check_client(client)
+    if isinstance(block, bool) or not isinstance(block, int) or block < 1:
+        raise InvalidInputError(f"`block` must be a positive integer, got {block!r}")
+    n = len(z)
+    starts = list(range(0, n, block))
+    parts = [client.scatter(z[i : i + block], hash=False) for i in starts]
+    w = client.scatter(weights, broadcast=True, hash=False)
+    tasks = {(a, b): client.submit(pair_distances, parts[a], parts[b], w, a == b, pure=False)
+             for a in range(len(starts)) for b in range(a, len(starts))}
+    rho = np.empty((n, n))
+    for (a, b), result in zip(tasks, client.gather(list(tasks.values())), strict=True):
+        ia, ib = slice(starts[a], starts[a] + block), slice(starts[b], starts[b] + block)
+        rho[ia, ib] = result
+        rho[ib, ia] = result.T
+    return rho

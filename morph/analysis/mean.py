@@ -19,10 +19,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConvergenceError, InvalidInputError
+from ..manifolds import KendallShapes
 from ..types import Shapes, Weights
+from .cluster import block_sum, check_client
 from .inputs import as_shapes, shape_space
 
-__all__ = ["frechet_mean", "FrechetMean", "ConvergenceWarning"]
+__all__ = ["frechet_mean", "FrechetMean", "ConvergenceWarning", "aligned_sum", "log_sum",
+           "squared_distance_sum"]
 
 
 class ConvergenceWarning(UserWarning):
@@ -53,7 +56,8 @@ class FrechetMean:
 
 
 def frechet_mean(shapes: Shapes, *, weights: Weights = None, tol: float = 1e-10,
-                 max_iter: int = 200, on_failure: str = "warn") -> FrechetMean:
+                 max_iter: int = 200, on_failure: str = "warn", client=None,
+                 block: int = 512) -> FrechetMean:
     r"""Karcher (Fréchet) mean of shapes: the minimiser of sum_i ρ(μ, z_i)^2.
 
     Gradient descent with unit step, :math:`\mu \leftarrow \operatorname{Exp}_\mu(\frac1n\sum_i
@@ -70,6 +74,10 @@ def frechet_mean(shapes: Shapes, *, weights: Weights = None, tol: float = 1e-10,
         Stop when the norm of the mean Log is below this.
     max_iter : int, default: 200
     on_failure : {"warn", "raise"}, default: "warn"
+    client : distributed.Client, optional
+        Compute the sums over shapes (start, gradients, variance) on the workers of this Dask
+        cluster, ``block`` shapes per task; each block is sent once.
+    block : int, default: 512
 
     Returns
     -------
@@ -84,11 +92,24 @@ def frechet_mean(shapes: Shapes, *, weights: Weights = None, tol: float = 1e-10,
     xs, w = as_shapes(shapes, weights)
     m = shape_space(xs, w)
     z = m.project(xs)
+    if client is None:
+        def total(func, *args):
+            return func(z, *args, m.weights)
+    else:
+        check_client(client)
+        if isinstance(block, bool) or not isinstance(block, int) or block < 1:
+            raise InvalidInputError(f"`block` must be a positive integer, got {block!r}")
+        parts = [client.scatter(z[i : i + block], hash=False)
+                 for i in range(0, len(z), block)]
+
+        def total(func, *args):
+            return block_sum(client, func, parts, *args, m.weights)
+    n = len(z)
     # Start: the average of the shapes aligned to the first, projected back.
-    mu = m.project(np.mean(m.align(z, z[0]), axis=0))
+    mu = m.project(total(aligned_sum, z[0]) / n)
     n_iter = 0
     while True:
-        g = np.mean(m.log(mu, z), axis=0)
+        g = total(log_sum, mu) / n
         grad_norm = float(m.norm(mu, g))
         if grad_norm < tol or n_iter == max_iter:
             break
@@ -101,5 +122,26 @@ def frechet_mean(shapes: Shapes, *, weights: Weights = None, tol: float = 1e-10,
         if on_failure == "raise":
             raise ConvergenceError(msg)
         warnings.warn(msg, ConvergenceWarning, stacklevel=2)
-    variance = float(np.mean(m.dist(mu, z) ** 2))
+    variance = float(total(squared_distance_sum, mu) / n)
     return FrechetMean(mu, n_iter, converged, grad_norm, variance)
+
+
+# The sums over (blocks of) shapes, as functions of module level so that Dask workers can run
+# them. Each takes the pre-shapes first and the metric's weights last.
+def aligned_sum(z: np.ndarray, target: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """sum_i z_i aligned onto target."""
+    return _space(z, weights).align(z, target).sum(axis=0)
+
+
+def log_sum(z: np.ndarray, mu: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """sum_i Log_mu z_i."""
+    return _space(z, weights).log(mu, z).sum(axis=0)
+
+
+def squared_distance_sum(z: np.ndarray, mu: np.ndarray, weights: np.ndarray) -> float:
+    """sum_i rho(mu, z_i)^2."""
+    return float(np.sum(_space(z, weights).dist(mu, z) ** 2))
+
+
+def _space(z: np.ndarray, weights: np.ndarray) -> KendallShapes:
+    return KendallShapes(z.shape[-2], z.shape[-1], weights=weights)

@@ -38,6 +38,8 @@ __all__ = ["SceneSpec", "render_parallel", "render_chunk", "available_cores", "C
 CHUNK = 8
 #: Chunks in flight per worker.
 IN_FLIGHT = 2
+#: Seconds to wait for a Dask scheduler to answer.
+CONNECT_TIMEOUT = 10.0
 
 
 def available_cores() -> int:
@@ -202,13 +204,13 @@ def _render_on_dask(frames, spec: SceneSpec, write, scheduler: str) -> tuple[int
         raise InvalidInputError(
             "`scheduler` needs dask.distributed: pip install 'morph[dask]'") from None
     try:
-        client = Client(scheduler, timeout="10s", set_as_default=False)
+        client = Client(scheduler, timeout=CONNECT_TIMEOUT, set_as_default=False)
     except (OSError, TimeoutError) as exc:
         raise InvalidInputError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
     futures: list = []
     try:
         workers = max(1, len(client.scheduler_info().get("workers", {})))
-        remote_spec = client.scatter(spec, broadcast=True)
+        remote_spec = client.scatter(spec, broadcast=True, hash=False)
 
         def submit(chunk):
             fut = client.submit(render_chunk, remote_spec, chunk, pure=False)
