@@ -33,7 +33,7 @@ def frames_vs_linear_and_reference() -> None:
     t_fast = best_time(lambda: m.frames(ts), repeat=5)
     t_blend = best_time(lambda: weights @ flat, repeat=5)
     compact = MeshMorph(keys, faces)
-    compact.FRAME_MATRIX_MAX_BYTES = 0  # force the path used for many keyframes / vertices
+    compact.segments.EXPANDED_CACHE_BYTES = 0  # force the one-product-per-frame path
     t_compact = best_time(lambda: compact.frames(ts), repeat=3)
     start = time.perf_counter()
     ref = m.reference_frames(ts)

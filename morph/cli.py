@@ -46,8 +46,18 @@ class Terminated(BaseException):
         super().__init__(signum)
         self.signum = signum
 DEMO_SET = "starfish"
-#: Render worker processes by default (see benchmarks/RESULTS.md, "Rendering on every core").
-DEFAULT_JOBS = 1
+#: Machines with at most this many cores render in one process by default: on 2 cores llvmpipe's
+#: own two threads take the gain, and two workers were measured 1-2% faster, not worth a fork.
+#: Larger machines default to one worker per core (benchmarks/RESULTS.md, "Scale").
+SERIAL_CORES = 2
+
+
+def default_jobs() -> int:
+    """``--jobs`` when not given: 1 on small machines, else one worker per available core."""
+    from .render.parallel import available_cores
+
+    cores = available_cores()
+    return 1 if cores <= SERIAL_CORES else cores
 
 
 class _Parser(argparse.ArgumentParser):
@@ -182,9 +192,9 @@ def _add_render_options(p: argparse.ArgumentParser) -> None:
 
 def _add_parallel_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("parallel")
-    g.add_argument("--jobs", type=_number(int, 0, 1024), default=DEFAULT_JOBS, metavar="N",
+    g.add_argument("--jobs", type=_number(int, 0, 1024), metavar="N",
                    help="render worker processes, each rendering chunks of frames (0: one per "
-                        "available core)")
+                        "available core; default: 1 on up to 2 cores, else one per core)")
     g.add_argument("--scheduler", metavar="ADDRESS",
                    help="render on the workers of this dask.distributed scheduler, e.g. "
                         "tcp://host:8786")
@@ -282,6 +292,10 @@ def _camera_and_style(args, labels: tuple[str, ...] = ()):
     return camera, style
 
 
+def _jobs(args) -> int:
+    return default_jobs() if args.jobs is None else args.jobs
+
+
 def _animate(args, keyframes=None) -> int:
     from .render import open_writer, render_morph
 
@@ -297,7 +311,7 @@ def _animate(args, keyframes=None) -> int:
             compare = _build_compare(args, morph)
         info = render_morph(morph, writer, n_frames=n_frames, fps=args.fps,
                             compare=compare, camera=camera, style=style, quiet=args.quiet,
-                            jobs=args.jobs, scheduler=args.scheduler)
+                            jobs=_jobs(args), scheduler=args.scheduler)
     except BaseException:
         writer.discard()
         raise
@@ -417,7 +431,7 @@ def cmd_modes(args) -> int:
         camera, style = _camera_and_style(args, labels)
         info = render_frames(mode_frames(), faces, writer, n_frames=args.frames, bounds=bounds,
                              fps=args.fps, camera=camera, style=style, quiet=args.quiet,
-                             jobs=args.jobs, scheduler=args.scheduler)
+                             jobs=_jobs(args), scheduler=args.scheduler)
     except BaseException:
         writer.discard()
         raise
@@ -440,7 +454,7 @@ def cmd_demo(args) -> int:
         pose="interpolate", weights="area", fps=20.0, duration=None, frames=args.frames,
         size=args.size, compare="linear", background="white", color="#d8a47f", flat=False,
         edges=False, azimuth=30.0, elevation=35.0, zoom=1.1, up="y", camera_position=None,
-        quiet=args.quiet, force=False, jobs=DEFAULT_JOBS, scheduler=None)
+        quiet=args.quiet, force=False, jobs=None, scheduler=None)
     return _animate(ns, keyframes)
 
 

@@ -184,3 +184,12 @@ def test_render_on_a_dask_cluster_is_bit_identical(tmp_path, tube_morph):
                               quiet=True, scheduler=cluster.scheduler_address)
     assert remote.n_frames == 17
     assert _digest(one.path) == _digest(remote.path)
+
+
+def test_default_jobs_follow_the_cores(monkeypatch):
+    from morph import cli
+
+    monkeypatch.setattr("morph.render.parallel.available_cores", lambda: 2)
+    assert cli.default_jobs() == 1
+    monkeypatch.setattr("morph.render.parallel.available_cores", lambda: 16)
+    assert cli.default_jobs() == 16
