@@ -145,11 +145,9 @@ def test_signals_stop_every_worker(tmp_path, sig, code):
 
 
 # -- Dask ---------------------------------------------------------------------------------------
-distributed = pytest.importorskip("distributed")
-
-
 @pytest.fixture(scope="module")
 def threaded_client():
+    distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
                                   dashboard_address=":0") as cluster, \
             distributed.Client(cluster) as client:
@@ -176,6 +174,7 @@ def test_distances_and_mean_on_a_cluster_equal_the_local_ones(threaded_client):
 
 
 def test_render_on_a_dask_cluster_is_bit_identical(tmp_path, tube_morph):
+    distributed = pytest.importorskip("distributed")
     style = RenderStyle(size=(96, 64))
     one = render_morph(tube_morph, tmp_path / "one.gif", n_frames=17, style=style, quiet=True)
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
