@@ -157,8 +157,11 @@ def memory() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for n in (1_000, 10_000):
             out = Path(tmp) / f"a{n}.mp4"
-            code = ("import resource, sys; from morph.cli import main; rc = main(sys.argv[1:]); "
-                    "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss); sys.exit(rc)")
+            # VmHWM: this process's peak resident memory (ru_maxrss would include the
+            # benchmark's own peak, which Linux carries across exec).
+            code = ("import re, sys; from morph.cli import main; rc = main(sys.argv[1:]); "
+                    "s = open('/proc/self/status').read(); "
+                    "print(re.search(r'VmHWM:\\s+(\\d+)', s).group(1)); sys.exit(rc)")
             start = time.perf_counter()
             res = subprocess.run([sys.executable, "-c", code, "animate", *keys, "-o", str(out),
                                   "--frames", str(n), "--size", "64x48", "--quiet"],
