@@ -239,13 +239,30 @@ def test_deformation_space_errors(generated):
 @pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
 def test_fast_curve_evaluations_equal_the_generic_ones(method, closed):
     """Slerp de Casteljau on quaternions and the Bernstein form: the same curves as geodesic
-    de Casteljau on SO(3)^F and SPD(3)^F."""
+    de Casteljau on SO(3)^F and SPD(3)^F; the normalised quaternion form agrees at the knots to
+    first order."""
     keys, faces = load_keyframes(bundled_paths("limb"))
     m = MeshMorph(keys, faces, method=method, closed=closed, space="deformation")
     ts = np.linspace(m.times[0], m.times[-1], 29)
     field = m.deformation
-    np.testing.assert_allclose(field.rotation_curve(ts), field.rotation_curve.curve(ts),
-                               atol=1e-13)
+    generic = field.rotation_curve.curve
+    from morph.curves import QuaternionCurve
+
+    np.testing.assert_allclose(QuaternionCurve(generic)(ts), generic(ts), atol=1e-13)
+    # The normalised quaternion Béziers used per face: the same rotations at the knots, the
+    # same velocities there (so C1 wherever the slerp curve is), and close in between.
+    fast = field.rotation_curve
+    knots = m.times
+    np.testing.assert_allclose(fast(knots), generic(knots), atol=1e-13)
+    eps = 1e-6
+    for t in knots[1:-1] if not closed else knots[:-1]:
+        for side in (-1, 1):
+            pair = np.array([t, t + side * eps])
+            v_fast, v_gen = np.diff(fast(pair), axis=0), np.diff(generic(pair), axis=0)
+            assert np.abs(v_fast - v_gen).max() <= 1e-5 * eps + 1e-3 * np.abs(v_gen).max()
+    rel = np.swapaxes(fast(ts), -1, -2) @ generic(ts)
+    angle = np.arccos(np.clip((np.trace(rel, axis1=-2, axis2=-1) - 1) / 2, -1, 1))
+    assert angle.max() < 0.05  # radians (measured 0.021 on the limb)
     np.testing.assert_allclose(field.stretch_curve(ts), field.stretch_curve.curve(ts),
                                atol=1e-13)
     assert np.all(np.linalg.eigvalsh(field.stretch_curve(ts))[..., 0] > 0)

@@ -21,10 +21,16 @@ from math import comb
 
 import numpy as np
 
+from ..errors import InvalidInputError
 from ..manifolds.so3 import matrix_to_quat, quat_to_matrix
 from .composite import PiecewiseBezier
 
-__all__ = ["BernsteinCurve", "QuaternionCurve", "bernstein", "GATHER_MAX"]
+__all__ = ["BernsteinCurve", "QuaternionCurve", "bernstein", "GATHER_MAX", "QUATERNION_FORMS"]
+
+#: How :class:`QuaternionCurve` evaluates a cubic segment: "slerp" is geodesic de Casteljau
+#: (exactly the curve on SO(3)); "normalised" is the cubic Bézier in R^4 of the same end points
+#: and end velocities, normalised (C1 at the same junctions, no trigonometry: ~5x cheaper).
+QUATERNION_FORMS = ("slerp", "normalised")
 
 #: Points of at most this many numbers (pose curves) are gathered per frame and evaluated in
 #: one batched product; larger ones (a rotation or stretch per face) one segment at a time.
@@ -86,8 +92,11 @@ class QuaternionCurve:
         Per degree: the segments' control quaternions and control-polygon angles.
     """
 
-    def __init__(self, curve: PiecewiseBezier):
+    def __init__(self, curve: PiecewiseBezier, form: str = "slerp"):
+        if form not in QUATERNION_FORMS:
+            raise InvalidInputError(f"`form` must be one of {QUATERNION_FORMS}, got {form!r}")
         self.curve = curve
+        self.form = form
         self.degrees = np.array([len(seg) - 1 for seg in curve.segments])
         self.quats: dict[int, np.ndarray] = {}
         self.arcs: dict[int, tuple] = {}
@@ -101,6 +110,25 @@ class QuaternionCurve:
             self.quats[int(d)] = q
             self.arcs[int(d)] = _arc(q[:, :-1], q[:, 1:])
             self.slot[ids] = np.arange(len(ids))
+        self.large = q[0, 0].size > GATHER_MAX
+        if self.large:  # one rotation per face: component-major copies, (S, d + 1, 4, F)
+            self.quats = {d: np.ascontiguousarray(np.moveaxis(q, -1, 2))
+                          for d, q in self.quats.items()}
+        if form == "normalised" and 3 in self.quats:
+            # Inner control points moved to the tangent planes at the ends, q_0 + Log_{q_0} q_1
+            # and q_3 + Log_{q_3} q_2: the normalised cubic then leaves and reaches its ends
+            # with the velocities 3 Log of the slerp curve (so the same C1 junctions).
+            q = self.quats[3]
+            axis = 1 if self.large else -1  # the components, once a control point is taken
+            self.normalised = q.copy()
+            for end, inner in ((0, 1), (3, 2)):
+                q0, q1 = np.take(q, end, axis=1), np.take(q, inner, axis=1)
+                c = np.sum(q0 * q1, axis=axis, keepdims=True)
+                diff = q1 - c * q0
+                sin = np.sqrt(np.sum(diff * diff, axis=axis, keepdims=True))
+                theta = np.arctan2(sin, c)
+                scale = np.divide(theta, sin, out=np.ones_like(sin), where=sin > 1e-300)
+                self.normalised[:, inner] = q0 + scale * diff
 
     def __call__(self, ts: np.ndarray) -> np.ndarray:
         """Rotations at times ts, shape (T, 3, 3) or (T, F, 3, 3)."""
@@ -108,16 +136,18 @@ class QuaternionCurve:
 
     def at(self, idx: np.ndarray, s: np.ndarray) -> np.ndarray:
         """Rotations at segment indices and local parameters (see ``segment_index``)."""
+        if self.large:
+            return self._at_per_face(idx, s)
         shape = next(iter(self.quats.values())).shape[2:]
         out = np.empty((len(idx),) + shape)
-        small = out[0].size <= GATHER_MAX
-        groups = (_by_degree(self.degrees, idx) if small else
-                  ((int(self.degrees[i]), np.flatnonzero(idx == i)) for i in np.unique(idx)))
-        for d, sel in groups:
-            # Small points: all segments of a degree at once (gathered); large ones (a
-            # rotation per face): one segment at a time, broadcast, without gathered copies.
-            slot = self.slot[idx[sel]] if small else self.slot[idx[sel[:1]]]
-            q = self.quats[d][slot]  # (T or 1, d + 1, ..., 4)
+        for d, sel in _by_degree(self.degrees, idx):
+            # All segments of a degree at once (gathered: the points are small).
+            slot = self.slot[idx[sel]]
+            if d == 3 and self.form == "normalised":
+                p = np.einsum("tk,tk...->t...", bernstein(3, s[sel]), self.normalised[slot])
+                out[sel] = p  # normalised by quat_to_matrix
+                continue
+            q = self.quats[d][slot]  # (T, d + 1, ..., 4)
             arc = tuple(a[slot] for a in self.arcs[d])
             local = s[sel].reshape((-1, 1) + (1,) * (q.ndim - 3))
             b = _slerp(q[:, :-1], q[:, 1:], local, arc)  # polygon angles reused
@@ -126,6 +156,32 @@ class QuaternionCurve:
             out[sel] = b[:, 0]
         return quat_to_matrix(out)
 
+    def _at_per_face(self, idx: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """A rotation per face: one segment at a time, broadcast over its frames, on
+        component-major quaternions (T, d, 4, F), so that every dot product and norm is a sum of
+        four contiguous slabs (a reduction over a trailing axis of length 4 is slow)."""
+        n_faces = self.quats[next(iter(self.quats))].shape[-1]
+        out = np.empty((len(idx), n_faces, 3, 3))
+        for i in np.unique(idx):
+            sel = np.flatnonzero(idx == i)
+            d, slot = int(self.degrees[i]), self.slot[i]
+            if d == 3 and self.form == "normalised":
+                p = np.einsum("tk,kcf->tcf", bernstein(3, s[sel]), self.normalised[slot])
+                out[sel] = _components_to_matrix(p)  # normalises
+                continue
+            q = self.quats[d][slot]  # (d + 1, 4, F)
+            theta, sin_theta, cos_theta = (a[slot] for a in self.arcs[d])  # (d, F)
+            local = s[sel].reshape(-1, 1, 1)
+            b = _slerp_components(q[:-1], q[1:], local, theta, sin_theta, cos_theta)
+            while b.shape[1] > 1:
+                q0, q1 = b[:, :-1], b[:, 1:]
+                c = _dot4(q0, q1)
+                diff = q1 - c[:, :, None] * q0
+                sin_b = np.sqrt(_dot4(diff, diff))  # = sin θ for unit quaternions
+                b = _slerp_components(q0, q1, local, np.arctan2(sin_b, c), sin_b, c)
+            out[sel] = _components_to_matrix(b[:, 0])
+        return out
+
 
 def _arc(q0: np.ndarray, q1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Angle θ between unit quaternions on one hemisphere (by atan2, accurate near 0), with its
@@ -133,6 +189,38 @@ def _arc(q0: np.ndarray, q1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
     c = np.sum(q0 * q1, axis=-1)
     theta = np.arctan2(np.linalg.norm(q1 - c[..., None] * q0, axis=-1), c)
     return theta, np.sin(theta), np.cos(theta)
+
+
+def _slerp_components(q0: np.ndarray, q1: np.ndarray, s: np.ndarray, theta: np.ndarray,
+                      sin_theta: np.ndarray, cos_theta: np.ndarray) -> np.ndarray:
+    """:func:`_slerp` on component-major quaternions (..., 4, F), angles (..., F)."""
+    st = s * theta
+    tiny = sin_theta < 1e-300
+    w1 = np.divide(np.sin(st), sin_theta, out=np.broadcast_to(s, st.shape).copy(),
+                   where=~tiny)
+    w0 = np.cos(st) - cos_theta * w1
+    return w0[..., None, :] * q0 + w1[..., None, :] * q1
+
+
+def _dot4(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Dot products of component-major quaternions (T, d, 4, F) -> (T, d, F)."""
+    return (a[:, :, 0] * b[:, :, 0] + a[:, :, 1] * b[:, :, 1] + a[:, :, 2] * b[:, :, 2]
+            + a[:, :, 3] * b[:, :, 3])
+
+
+def _components_to_matrix(q: np.ndarray) -> np.ndarray:
+    """Rotation matrices (T, F, 3, 3) of component-major quaternions (T, 4, F) (x, y, z, w),
+    normalised on the way: R = I - 2/|q|^2 (...)."""
+    x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    k = 2.0 / (x * x + y * y + z * z + w * w)
+    out = np.empty(x.shape + (3, 3))
+    xx, yy, zz = k * x * x, k * y * y, k * z * z
+    xy, xz, yz = k * x * y, k * x * z, k * y * z
+    wx, wy, wz = k * w * x, k * w * y, k * w * z
+    out[..., 0, 0], out[..., 0, 1], out[..., 0, 2] = 1 - yy - zz, xy - wz, xz + wy
+    out[..., 1, 0], out[..., 1, 1], out[..., 1, 2] = xy + wz, 1 - xx - zz, yz - wx
+    out[..., 2, 0], out[..., 2, 1], out[..., 2, 2] = xz - wy, yz + wx, 1 - xx - yy
+    return out
 
 
 def _slerp(q0: np.ndarray, q1: np.ndarray, s: np.ndarray, arc=None) -> np.ndarray:

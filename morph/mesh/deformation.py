@@ -152,8 +152,10 @@ class DeformationField:
         area = igl.doublearea(x0, faces) / 2
         rotations, stretches, self.valid = self._polar_parts(keyframes, faces, area, closed,
                                                             labels)
+        # Cubic segments as normalised quaternion Béziers with the slerp curve's end points
+        # and velocities: C1 at the same junctions, no trigonometry per face and frame.
         self.rotation_curve = QuaternionCurve(
-            curve_through(rotations, Power(SO3(), len(faces))))
+            curve_through(rotations, Power(SO3(), len(faces))), form="normalised")
         # Stretches with the flat metric of SPD(3): arithmetic in-betweens keep a bending
         # limb's compressed side at its length (see morph.manifolds.spd).
         stretch = _keep_positive(
