@@ -263,6 +263,11 @@ def test_fast_curve_evaluations_equal_the_generic_ones(method, closed):
     rel = np.swapaxes(fast(ts), -1, -2) @ generic(ts)
     angle = np.arccos(np.clip((np.trace(rel, axis1=-2, axis2=-1) - 1) / 2, -1, 1))
     assert angle.max() < 0.05  # radians (measured 0.021 on the limb)
+    # The solve's right-hand sides from per-entry slabs equal the gradients laid out as columns.
+    assert field.rotation_curve.large
+    np.testing.assert_allclose(
+        field.gradient_columns(ts),
+        field.gradients(ts).transpose(1, 0, 2).reshape(-1, 3 * len(ts)), atol=1e-14)
     np.testing.assert_allclose(field.stretch_curve(ts), field.stretch_curve.curve(ts),
                                atol=1e-13)
     assert np.all(np.linalg.eigvalsh(field.stretch_curve(ts))[..., 0] > 0)

@@ -157,17 +157,21 @@ class QuaternionCurve:
         return quat_to_matrix(out)
 
     def _at_per_face(self, idx: np.ndarray, s: np.ndarray) -> np.ndarray:
-        """A rotation per face: one segment at a time, broadcast over its frames, on
-        component-major quaternions (T, d, 4, F), so that every dot product and norm is a sum of
-        four contiguous slabs (a reduction over a trailing axis of length 4 is slow)."""
+        return _components_to_matrix(self.per_face_quaternions(idx, s))
+
+    def per_face_quaternions(self, idx: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """A rotation per face, as component-major unit quaternions (T, 4, F) (x, y, z, w):
+        one segment at a time, broadcast over its frames, so that every dot product and norm is
+        a sum of four contiguous slabs (a reduction over a trailing axis of 4 is slow). The
+        normalised form's quaternions are not normalised (the conversion to matrices does it).
+        """
         n_faces = self.quats[next(iter(self.quats))].shape[-1]
-        out = np.empty((len(idx), n_faces, 3, 3))
+        out = np.empty((len(idx), 4, n_faces))
         for i in np.unique(idx):
             sel = np.flatnonzero(idx == i)
             d, slot = int(self.degrees[i]), self.slot[i]
             if d == 3 and self.form == "normalised":
-                p = np.einsum("tk,kcf->tcf", bernstein(3, s[sel]), self.normalised[slot])
-                out[sel] = _components_to_matrix(p)  # normalises
+                out[sel] = np.einsum("tk,kcf->tcf", bernstein(3, s[sel]), self.normalised[slot])
                 continue
             q = self.quats[d][slot]  # (d + 1, 4, F)
             theta, sin_theta, cos_theta = (a[slot] for a in self.arcs[d])  # (d, F)
@@ -179,7 +183,7 @@ class QuaternionCurve:
                 diff = q1 - c[:, :, None] * q0
                 sin_b = np.sqrt(_dot4(diff, diff))  # = sin θ for unit quaternions
                 b = _slerp_components(q0, q1, local, np.arctan2(sin_b, c), sin_b, c)
-            out[sel] = _components_to_matrix(b[:, 0])
+            out[sel] = b[:, 0]
         return out
 
 

@@ -36,7 +36,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..curves import BernsteinCurve, PiecewiseBezier, QuaternionCurve
+from ..curves import BernsteinCurve, PiecewiseBezier, QuaternionCurve, bernstein
 from ..errors import KeyframeError
 from ..manifolds import SO3, SPD, Euclidean, Power
 from ..manifolds.so3 import matrix_to_rotvec
@@ -171,6 +171,10 @@ class DeformationField:
         self.j0 = g0.transpose(1, 0, 2)
         # J0 S(t), directly from the control points J0 S_j (S symmetric: J0 D^T = J0 S R^T)
         self.stretched_reference = BernsteinCurve(stretch, left=self.j0)
+        # The same control points as (d + 1, 9, F) slabs, for the solve's right-hand sides.
+        self._stretched_slabs = [
+            np.ascontiguousarray((self.j0 @ seg).reshape(len(seg), -1, 9).transpose(0, 2, 1))
+            for seg in stretch.segments]
         # One pinned vertex per connected component (through the faces the solve uses: a
         # vertex with none is a component of its own), then each component follows its mean.
         self.labels = _components(n, faces[self.valid])
@@ -233,6 +237,34 @@ class DeformationField:
         g = self.stretched_reference(ts) @ np.swapaxes(r, -1, -2)  # (T, F, 3 dirs, 3 coords)
         return g.transpose(0, 2, 1, 3).reshape(len(ts), -1, 3)
 
+    def gradient_columns(self, ts: np.ndarray) -> np.ndarray:
+        """:meth:`gradients` laid out as the solve's right-hand side columns, (3F, 3T):
+        row d F + f, column 3 t + c. Computed on contiguous per-entry slabs (no batched 3×3
+        products or transposes of (T, F, 3, 3) arrays): g_dc = sum_j (J0 S)_dj R_cj."""
+        if not self.rotation_curve.large:  # few faces: the straightforward layout change
+            return self.gradients(ts).transpose(1, 0, 2).reshape(-1, 3 * len(ts))
+        idx, s = self.stretch_curve.curve.segment_index(ts)
+        q = self.rotation_curve.per_face_quaternions(idx, s)  # (T, 4, F)
+        x, y, z, w = (q[:, i].T for i in range(4))  # (F, T) views
+        k = 2.0 / (x * x + y * y + z * z + w * w)
+        xx, yy, zz, xy, xz, yz = k * x * x, k * y * y, k * z * z, k * x * y, k * x * z, k * y * z
+        wx, wy, wz = k * w * x, k * w * y, k * w * z
+        r = ((1 - yy - zz, xy - wz, xz + wy), (xy + wz, 1 - xx - zz, yz - wx),
+             (xz - wy, yz + wx, 1 - xx - yy))
+        n_faces = q.shape[-1]
+        m = np.empty((len(ts), 9, n_faces))
+        for i in np.unique(idx):
+            sel = np.flatnonzero(idx == i)
+            slabs = self._stretched_slabs[i]
+            m[sel] = np.einsum("tk,kef->tef", bernstein(len(slabs) - 1, s[sel]), slabs)
+        m = m.transpose(1, 2, 0)  # (9, F, T): entry 3 d + j of J0 S
+        out = np.empty((3, n_faces, len(ts), 3))
+        for d in range(3):
+            for c in range(3):
+                out[d, :, :, c] = (m[3 * d] * r[c][0] + m[3 * d + 1] * r[c][1]
+                                   + m[3 * d + 2] * r[c][2])
+        return out.reshape(3 * n_faces, 3 * len(ts))
+
     def vertices(self, ts: np.ndarray) -> np.ndarray:
         """The frames at times ts (in the keyframes' aligned, centred frame), shape (T, N, 3):
         one multi-right-hand-side solve for all of them."""
@@ -242,7 +274,7 @@ class DeformationField:
         # solve for all frames at once (one multi-right-hand-side back-substitution).
         for start in range(0, len(ts), CURVE_CHUNK):
             part = ts[start : start + CURVE_CHUNK]
-            g = self.gradients(part).transpose(1, 0, 2).reshape(-1, 3 * len(part))
+            g = self.gradient_columns(part)
             rhs[:, 3 * start : 3 * (start + len(part))] = (self.gt_a @ g)[self.free]
         x = np.zeros((self.n_vertices, 3 * len(ts)))
         x[self.free] = self.solver.solve(rhs)
