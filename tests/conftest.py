@@ -94,3 +94,27 @@ def bend_at_joint(v: np.ndarray, angle: float, joint: float = 1.0, width: float 
     out[:, 0] = cx + v[:, 0] * np.cos(theta)
     out[:, 2] = cz - v[:, 0] * np.sin(theta)
     return out
+
+
+def default_sigint():
+    """preexec_fn: give a child the terminal's SIGINT (a test runner started in the background
+    has SIGINT ignored, and Python then keeps it ignored)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def interrupt_when_ready(proc, ready, sig, code) -> str:
+    """Wait (up to a minute) until ``ready()``, send ``sig`` to ``proc``, check that it exits
+    with ``code`` and one line saying no output was written; return its stderr."""
+    import time
+
+    deadline = time.monotonic() + 60
+    while not ready() and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    assert proc.poll() is None, proc.communicate()
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == code, err
+    assert len(err.strip().splitlines()) == 1 and "no output written" in err
+    return err

@@ -12,14 +12,13 @@ import os
 import signal
 import subprocess
 import sys
-import time
 import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
 import trimesh
-from conftest import bend, small_tube
+from conftest import bend, default_sigint, interrupt_when_ready, small_tube
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -280,12 +279,6 @@ def test_two_concurrent_runs_do_not_clash(sandbox):
     assert not temporaries(root)
 
 
-def _default_sigint():
-    # A test runner started in the background has SIGINT ignored, and Python then keeps it
-    # ignored: give the child the terminal's default, as an interactive shell would.
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 @pytest.mark.parametrize(("sig", "code"), [(signal.SIGTERM, 143), (signal.SIGHUP, 129),
                                            (signal.SIGINT, 130)])
 @pytest.mark.parametrize("name", ["a.mp4", "frames"])
@@ -294,7 +287,7 @@ def test_signals_remove_temporary_files(sandbox, sig, code, name):
     out = root / name
     proc = subprocess.Popen([EXE, "animate", *map(str, keys), "-o", str(out), "--frames",
                              "20000", *TINY], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, preexec_fn=_default_sigint)
+                            text=True, preexec_fn=default_sigint)
 
     def rendering() -> bool:  # frames are being written: the temporary output has content
         for tmp in map(Path, temporaries(root)):
@@ -302,14 +295,7 @@ def test_signals_remove_temporary_files(sandbox, sig, code, name):
                 return True
         return False
 
-    deadline = time.monotonic() + 60
-    while not rendering() and time.monotonic() < deadline and proc.poll() is None:
-        time.sleep(0.05)
-    assert proc.poll() is None, proc.communicate()
-    proc.send_signal(sig)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == code, err
-    assert len(err.strip().splitlines()) == 1 and "no output written" in err
+    interrupt_when_ready(proc, rendering, sig, code)
     assert not out.exists() and not temporaries(root)
 
 

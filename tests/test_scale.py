@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
-from conftest import bend, small_tube
+from conftest import bend, default_sigint, interrupt_when_ready, small_tube
 
 from morph import MeshMorph, distance_matrix, frechet_mean
 from morph.cli import main
@@ -101,10 +101,6 @@ def test_jobs_errors(tmp_path, tube_morph, capsys, monkeypatch):
     assert not [p for p in os.listdir(tmp_path) if p.startswith(TMP_PREFIX)]
 
 
-def _default_sigint():
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 @pytest.mark.parametrize(("sig", "code"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_signals_stop_every_worker(tmp_path, sig, code):
     keys, faces = _walk(3)
@@ -117,20 +113,12 @@ def test_signals_stop_every_worker(tmp_path, sig, code):
     proc = subprocess.Popen([EXE, "animate", *map(str, paths), "-o", str(out), "--frames",
                              "20000", "--size", "64x64", "--quiet", "--jobs", "2"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
-                            start_new_session=True, preexec_fn=_default_sigint)
+                            start_new_session=True, preexec_fn=default_sigint)
 
     def temporaries():
         return [tmp_path / p for p in os.listdir(tmp_path) if p.startswith(TMP_PREFIX)]
 
-    deadline = time.monotonic() + 60
-    while (not any(p.stat().st_size for p in temporaries()) and time.monotonic() < deadline
-           and proc.poll() is None):
-        time.sleep(0.05)
-    assert proc.poll() is None, proc.communicate()
-    proc.send_signal(sig)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == code, err
-    assert len(err.strip().splitlines()) == 1 and "no output written" in err
+    interrupt_when_ready(proc, lambda: any(p.stat().st_size for p in temporaries()), sig, code)
     assert not out.exists() and not temporaries()
     # Nothing of that run is left in its session (the workers were stopped with it).
     deadline = time.monotonic() + 10
