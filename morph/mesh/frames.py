@@ -1,12 +1,13 @@
 """What every morph between keyframe meshes offers: frames, lazily or at once, and export.
 
-A morph here is linear in a fixed matrix: frame f (flattened, 3N numbers) is a row of
-coefficients times a *frame matrix* (R × 3N), so that all frames asked for at once are one GEMM.
-Subclasses say how the coefficient rows depend on time (:meth:`KeyframeMorph.frame_coefficients`)
-and what the frame matrix is (:attr:`KeyframeMorph.frame_matrix`):
+Subclasses say how frames come out of their curves (:meth:`KeyframeMorph._compute_frames`):
 
-- :class:`~morph.mesh.morph.MeshMorph`: the C1 curve in Kendall shape space, pose included;
-- :class:`~morph.mesh.blend.VertexBlend`: blends of the keyframes' vertex positions.
+- :class:`~morph.mesh.blend.VertexBlend`: blends of the keyframes' vertex positions, a row of
+  coefficients times a fixed *frame matrix* (:meth:`KeyframeMorph.frame_coefficients`,
+  :attr:`KeyframeMorph.frame_matrix`), all frames in one GEMM;
+- :class:`~morph.mesh.morph.MeshMorph`: the C1 curve in Kendall shape space (each segment's
+  frames one GEMM with that segment's basis, :mod:`morph.mesh.segments`) or in the deformation
+  space, pose included.
 """
 
 from __future__ import annotations
