@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 from _meshes import tube_keyframes
 from _timing import best_time
+from bench_render import SIZE, minimal_loop
 
 from morph import MeshMorph, VertexBlend, example_keyframes
 from morph.render import RenderStyle, open_writer, render_morph
@@ -83,27 +84,9 @@ def single() -> None:
           "(target <= 3)")
 
 
-def _bare_loop(m: MeshMorph, n_frames: int, out: Path, size) -> None:
-    """What a user would write with pyvista alone: the same frames, camera and writer."""
-    import pyvista as pv
-
-    frames = m.frames(m.sample_times(n_frames))
-    p = pv.Plotter(off_screen=True, window_size=size)
-    mesh = pv.PolyData(frames[0].copy(), np.c_[np.full(len(m.faces), 3), m.faces].ravel())
-    p.add_mesh(mesh, color="#d8a47f", smooth_shading=False)
-    p.camera_position = "iso"
-    writer = open_writer(out, 24.0, force=True)
-    for x in frames:
-        mesh.points = x
-        p.render()
-        writer.append(p.screenshot(return_img=True))
-    writer.commit()
-    p.close()
-
-
 def render() -> None:
     m = MeshMorph.from_files(example_keyframes("tube"))
-    size, n = (640, 480), 96
+    size, n = SIZE, 96
     style = RenderStyle(size=size, smooth=False)
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "a.mp4"
@@ -112,12 +95,19 @@ def render() -> None:
             render_morph(m, out.with_suffix("." + kind), n_frames=n, style=style, quiet=True,
                          force=True, jobs=jobs)
 
-        ours(), _bare_loop(m, 4, out, size)  # warm up: libraries, shader compilation
-        t_bare = best_time(lambda: _bare_loop(m, n, out, size), repeat=3)
-        t_one = best_time(ours, repeat=3)
+        # The baseline: bench_render's minimal loop (same frames precomputed, same camera,
+        # render, screenshot, the same encoder).
+        frames = m.frames(m.sample_times(n))
+        camera = render_morph(m, out, n_frames=4, style=style, quiet=True, force=True).cameras[0]
+        minimal_loop(frames[:4], m.faces, out, camera)  # warm up: libraries, shaders
+        # Interleaved rounds, best of each: the shared machine's drift hits both alike.
+        t_bare = t_one = float("inf")
+        for _ in range(5):
+            t_bare = min(t_bare, minimal_loop(frames, m.faces, out, camera))
+            t_one = min(t_one, best_time(ours, repeat=1))
         t_two = best_time(lambda: ours(2), repeat=3)
         print(f"morph animate, {n} frames of {size[0]}x{size[1]} (tube, 3,074 vertices, flat):")
-        print(f"  bare pyvista loop      {t_bare:6.2f} s")
+        print(f"  bare pyvista loop       {t_bare:6.2f} s")
         print(f"  render_morph, 1 process {t_one:6.2f} s   ratio to bare {t_one / t_bare:.2f} "
               "(target <= 1.1)")
         print(f"  render_morph, --jobs 2  {t_two:6.2f} s   speed-up {t_one / t_two:.2f} on "
