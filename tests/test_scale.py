@@ -98,6 +98,11 @@ def test_jobs_errors(tmp_path, tube_morph, capsys, monkeypatch):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "scheduler" in err[0]
     assert (tmp_path / "b.gif").read_bytes() == before
+    # A malformed address: the same, at once.
+    assert main([*args, "--scheduler", "nonsense"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "scheduler address 'nonsense'" in err[0]
+    assert (tmp_path / "b.gif").read_bytes() == before
     assert not [p for p in os.listdir(tmp_path) if p.startswith(TMP_PREFIX)]
 
 

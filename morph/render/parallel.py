@@ -203,9 +203,17 @@ def _render_on_dask(frames, spec: SceneSpec, write, scheduler: str) -> tuple[int
     except ImportError:
         raise InvalidInputError(
             "`scheduler` needs dask.distributed: pip install 'morph[dask]'") from None
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:  # the address's form first: a Client made from a bad one hangs when collected
+        parse_host_port(parse_address(scheduler)[1])
+    except (ValueError, TypeError) as exc:
+        raise InvalidInputError(
+            f"the Dask scheduler address {scheduler!r} is not of the form tcp://host:8786 "
+            f"({exc})") from None
     try:
         client = Client(scheduler, timeout=CONNECT_TIMEOUT, set_as_default=False)
-    except (OSError, TimeoutError) as exc:
+    except (OSError, TimeoutError, ValueError) as exc:
         raise InvalidInputError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
     futures: list = []
     try:
