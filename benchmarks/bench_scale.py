@@ -101,15 +101,18 @@ def render() -> None:
         camera = render_morph(m, out, n_frames=4, style=style, quiet=True, force=True).cameras[0]
         minimal_loop(frames[:4], m.faces, out, camera)  # warm up: libraries, shaders
         # Interleaved rounds, best of each: the shared machine's drift hits both alike.
-        t_bare = t_one = float("inf")
-        for _ in range(5):
-            t_bare = min(t_bare, minimal_loop(frames, m.faces, out, camera))
-            t_one = min(t_one, best_time(ours, repeat=1))
+        bare, one = [], []
+        for _ in range(7):
+            bare.append(minimal_loop(frames, m.faces, out, camera))
+            one.append(best_time(ours, repeat=1))
+        t_bare, t_one = min(bare), min(one)
+        paired = float(np.median(np.array(one) / np.array(bare)))
         t_two = best_time(lambda: ours(2), repeat=3)
         print(f"morph animate, {n} frames of {size[0]}x{size[1]} (tube, 3,074 vertices, flat):")
         print(f"  bare pyvista loop       {t_bare:6.2f} s")
         print(f"  render_morph, 1 process {t_one:6.2f} s   ratio to bare {t_one / t_bare:.2f} "
               "(target <= 1.1)")
+        print(f"  median of the 7 paired rounds' ratios {paired:.2f}")
         print(f"  render_morph, --jobs 2  {t_two:6.2f} s   speed-up {t_one / t_two:.2f} on "
               f"{available_cores()} cores")
         # One llvmpipe thread (what each of 16 workers on 16 cores would have), in a fresh

@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import imageio.v3 as iio
 import numpy as np
 import pytest
 import trimesh
@@ -75,6 +76,29 @@ def test_jobs_give_bit_identical_output(tmp_path, tube_morph, name):
     assert one.n_frames == two.n_frames == 21
     assert one.cameras == two.cameras
     assert _digest(one.path) == _digest(two.path)
+
+
+def test_render_evaluates_frames_once_unless_they_do_not_fit(tmp_path, tube_morph, monkeypatch):
+    """Under the cache budget the bounds pass and the render share one evaluation; above it the
+    frames are streamed twice. The pictures are the same either way."""
+    import morph.render.scene as scene
+
+    calls = []
+    real = MeshMorph._compute_frames
+    monkeypatch.setattr(MeshMorph, "_compute_frames",
+                        lambda self, ts, dtype: calls.append(len(ts)) or real(self, ts, dtype))
+    style = RenderStyle(size=(96, 64))
+    once = render_morph(tube_morph, tmp_path / "once.gif", n_frames=40, style=style, quiet=True)
+    assert calls == [40]
+    calls.clear()
+    monkeypatch.setattr(scene, "FRAME_CACHE_BYTES", 0)
+    twice = render_morph(tube_morph, tmp_path / "twice.gif", n_frames=40, style=style,
+                         quiet=True)
+    assert sum(calls) == 80 and max(calls) <= 32
+    # Chunks take different (equally exact) BLAS paths: the same frames to rounding.
+    np.testing.assert_allclose(np.array(once.cameras), np.array(twice.cameras), rtol=1e-12)
+    a, b = (np.stack(iio.imread(p, index=None)).astype(int) for p in (once.path, twice.path))
+    assert a.shape == b.shape and np.abs(a - b).max() <= 1
 
 
 def test_jobs_errors(tmp_path, tube_morph, capsys, monkeypatch):

@@ -28,6 +28,10 @@ from .writers import Mp4Writer, open_writer, output_kind
 __all__ = ["UP_AXES", "Camera", "RenderStyle", "RenderInfo", "render_frames", "render_morph",
            "render_still", "frame_bounds", "check_color", "check_jobs"]
 
+#: Frames of one render kept in memory so that they are evaluated once (bounds pass and
+#: render); beyond this they are evaluated twice, streamed.
+FRAME_CACHE_BYTES = 256 * 2**20
+
 UP_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 
 
@@ -198,7 +202,7 @@ def frame_bounds(frames: Iterable[np.ndarray], used: np.ndarray | None = None) -
 
     Parameters
     ----------
-    frames : iterable of ndarray, each (N, 3)
+    frames : iterable of ndarray, each (N, 3) or a stack (F, N, 3); or one such ndarray
     used : ndarray of int, optional
 
     Returns
@@ -206,9 +210,13 @@ def frame_bounds(frames: Iterable[np.ndarray], used: np.ndarray | None = None) -
     ndarray, shape (2, 3)
     """
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+    if isinstance(frames, np.ndarray):
+        frames = [frames]
     for x in frames:
-        if used is not None:
-            x = x[used]
+        # One (N, 3) frame or a stack (F, N, 3): the used vertices, as rows of points.
+        x = (x if used is None else x[..., used, :]).reshape(-1, 3)
+        if not len(x):
+            continue
         lo = np.minimum(lo, x.min(axis=0))
         hi = np.maximum(hi, x.max(axis=0))
     if not np.all(np.isfinite(lo)):
@@ -411,11 +419,20 @@ def render_morph(
         ts = morph.sample_times(n_frames)
         morphs = [morph] + ([compare] if compare is not None else [])
         used = np.unique(morph.faces)
-        bounds = frame_bounds((x for m in morphs for x in m.iter_frames(ts, chunk=32)), used)
+        if used.size == morph.n_vertices:
+            used = None  # every vertex is drawn: no gather per frame
+        if len(ts) * len(morphs) * morph.n_vertices * 24 <= FRAME_CACHE_BYTES:
+            # Evaluated once: the bounds pass and the render share the frames.
+            cached = [m.frames(ts) for m in morphs]
+            bounds = frame_bounds(cached, used)
+            frames = zip(*cached, strict=True)
+        else:  # too many to keep: two passes, memory independent of the number of frames
+            bounds = frame_bounds((x for m in morphs for x in m.iter_frames(ts, chunk=32)),
+                                  used)
+            frames = zip(*(m.iter_frames(ts, chunk=16) for m in morphs), strict=True)
         if compare is not None and not style.labels:
             style = RenderStyle(**{**style.__dict__,
                                    "labels": (morph_label(morph), morph_label(compare))})
-        frames = zip(*(m.iter_frames(ts, chunk=16) for m in morphs), strict=True)
         return render_frames(frames, morph.faces, writer, n_frames=n_frames, bounds=bounds,
                              fps=fps, camera=camera, style=style, quiet=quiet, jobs=jobs,
                              scheduler=scheduler)
