@@ -20,6 +20,7 @@ import numpy as np
 from . import __version__
 from .errors import InvalidInputError, MorphError
 from .mesh import ALL_METHODS, BLENDS, MAX_FRAMES, POSES, SPACES, WEIGHTS
+from .mesh.targets import DEFAULT_TOLERANCE, TARGET_KINDS
 from .render import UP_AXES, Camera, RenderStyle
 
 
@@ -325,27 +326,88 @@ def cmd_animate(args) -> int:
 
 
 def cmd_export(args) -> int:
+    from .mesh.export import ANIMATION_SUFFIXES
+
+    suffix = args.output.suffix.lower()
+    if suffix in ANIMATION_SUFFIXES:
+        return _export_animation(args)
+    if suffix and not args.output.is_dir():
+        raise MorphError(f"{args.output}: unknown output format {args.output.suffix}; give a "
+                         f"folder (a mesh sequence) or a file ending in "
+                         f"{', '.join(ANIMATION_SUFFIXES)}")
+    for option in ("targets", "tolerance", "duration"):
+        if getattr(args, option) is not None:
+            raise MorphError(f"--{option}: only for animation files "
+                             f"({', '.join(ANIMATION_SUFFIXES)})")
+    return _export_sequence(args)
+
+
+def _export_sequence(args) -> int:
     import shutil
 
     from .mesh import open_sequence, write_sequence
 
     fmt = args.format
+    n_frames = args.frames or 60
     out = open_sequence(args.output, fmt, inputs=args.keyframes, force=args.force)
     try:
         morph = _build_morph(args)
         # A binary PLY is ~12 bytes a vertex and 13 a face, an OBJ about three times that.
         per_frame = (12 * morph.n_vertices + 13 * len(morph.faces)) * (3 if fmt == "obj" else 1)
-        need, free = args.frames * per_frame, shutil.disk_usage(out.staging).free
+        need, free = n_frames * per_frame, shutil.disk_usage(out.staging).free
         if need > free:
-            raise MorphError(f"{args.output}: {args.frames} frames need about "
+            raise MorphError(f"{args.output}: {n_frames} frames need about "
                              f"{need / 2**20:.0f} MiB, only {free / 2**20:.0f} MiB free")
-        ts = morph.sample_times(args.frames)
+        ts = morph.sample_times(n_frames)
     except BaseException:
         out.discard()
         raise
     paths = write_sequence(out, morph.iter_frames(ts), morph.faces, fmt=fmt)
     print(f"wrote {len(paths)} {fmt.upper()} files to {args.output}")
     return 0
+
+
+def _export_animation(args) -> int:
+    from .mesh.export import export_animation
+    from .mesh.gltf import GLTF_SUFFIXES
+    from .output import AtomicFile
+
+    is_gltf = args.output.suffix.lower() in GLTF_SUFFIXES
+    if not is_gltf:
+        for option in ("targets", "tolerance"):
+            if getattr(args, option) is not None:
+                raise MorphError(f"--{option}: only for glTF output (.glb, .gltf)")
+    if args.frames:
+        n_frames = args.frames
+    else:
+        intervals = len(args.keyframes) - (0 if args.closed else 1)
+        seconds = args.duration or float(max(intervals, 1))
+        n_frames = max(2, round(seconds * args.fps) + (0 if args.closed else 1))
+    # The output is checked before anything is built (then written atomically at the end).
+    AtomicFile(args.output, inputs=args.keyframes).discard()
+    morph = _build_morph(args)
+    info = export_animation(morph, args.output, n_frames=min(n_frames, MAX_FRAMES),
+                            fps=args.fps, targets=args.targets or "auto",
+                            tolerance=args.tolerance)
+    size = info.path.stat().st_size
+    line = f"wrote {info.path} ({info.n_frames} frames at {args.fps:g} fps, {_bytes(size)}"
+    mt = info.targets
+    if mt is not None:
+        exact = mt.kind != "compressed"
+        line += (f"; {len(mt.targets)} morph targets, {mt.kind}"
+                 f"{' (exact)' if exact else ''}: largest vertex error {mt.error:.2g} "
+                 f"(tolerance {mt.tolerance:.2g}), normals within "
+                 f"{math.degrees(mt.normal_error):.2g} degrees")
+    print(line + ")")
+    return 0
+
+
+def _bytes(n: int) -> str:
+    for unit in ("bytes", "KB", "MB", "GB"):
+        if n < 1000 or unit == "GB":
+            return f"{n:.0f} {unit}" if unit == "bytes" else f"{n:.1f} {unit}"
+        n /= 1000
+    return f"{n} bytes"  # pragma: no cover
 
 
 def cmd_info(args) -> int:
@@ -473,6 +535,9 @@ EXAMPLES = {
   morph animate meshes/starfish/*.ply -o cmp.gif --compare linear --closed --size 960x480
   morph animate a.obj b.obj -o frames/ --times 0,2 --method alpha --pose fixed""",
     "export": """examples:
+  morph export meshes/tube/tube-*.ply -o tube.glb
+  morph export a.obj b.obj c.obj -o walk.glb --space deformation --tolerance 1e-5
+  morph export meshes/limb/limb-*.ply -o limb.usdc --fps 30
   morph export meshes/tube/tube-*.ply -o tube-frames --frames 30
   morph export a.obj b.obj -o out --format obj --method geodesic""",
     "info": """examples:
@@ -510,14 +575,32 @@ def build_parser() -> argparse.ArgumentParser:
     _add_morph_options(p)
     _add_render_options(p)
 
-    p = add("export", cmd_export, "write the morph as a sequence of mesh files")
-    p.add_argument("keyframes", nargs="+", type=Path, metavar="KEYFRAME")
-    p.add_argument("-o", "--output", required=True, type=Path, metavar="DIR",
-                   help="output folder (a new one, or a previous export of the same format)")
+    p = add("export", cmd_export,
+            "write the morph for other tools: a glTF morph-target animation (.glb/.gltf), a "
+            "USD point cache (.usd/.usda/.usdc) or a folder of mesh files")
+    p.add_argument("keyframes", nargs="+", type=Path, metavar="KEYFRAME",
+                   help="keyframe meshes sharing connectivity, or one glTF with shape keys")
+    p.add_argument("-o", "--output", required=True, type=Path, metavar="OUT",
+                   help="a .glb/.gltf/.usd/.usda/.usdc file, or a folder for a mesh sequence "
+                        "(a new one, or a previous export of the same format)")
     _add_force_option(p)
-    p.add_argument("--frames", type=_positive(int, MAX_FRAMES), default=60, metavar="N",
-                   help="number of frames")
-    p.add_argument("--format", default="ply", choices=("ply", "obj"), help="mesh file format")
+    length = p.add_mutually_exclusive_group()
+    length.add_argument("--frames", type=_positive(int, MAX_FRAMES), metavar="N",
+                        help="number of frames (default: 60 for a mesh sequence; for an "
+                             "animation file, --duration times --fps)")
+    length.add_argument("--duration", type=_positive(float, 86400.0), metavar="S",
+                        help="animation length in seconds (default: 1 s per keyframe interval)")
+    p.add_argument("--fps", type=_number(float, 0.1, 240.0), default=24.0,
+                   help="animation samples per second")
+    p.add_argument("--targets", choices=TARGET_KINDS,
+                   help="glTF morph targets: auto (exact when the morph allows it, else "
+                        "compressed), span, blend, compressed, or frames (one per sample: at "
+                        "most two active at a time)")
+    p.add_argument("--tolerance", type=_positive(float, 1.0), metavar="REL",
+                   help="compressed glTF targets: largest vertex error relative to the "
+                        f"bounding-box diagonal (default {DEFAULT_TOLERANCE:g})")
+    p.add_argument("--format", default="ply", choices=("ply", "obj"),
+                   help="mesh file format of a sequence")
     _add_morph_options(p)
 
     p = add("info", cmd_info, "vertex/face counts, connectivity check, pairwise shape distances")

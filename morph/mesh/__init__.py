@@ -16,9 +16,10 @@ from .io import (
     write_sequence,
 )
 from .morph import POSES, SPACES, MeshMorph
+from .normals import VertexNormals
 from .weights import vertex_areas, vertex_weights
 
 __all__ = ["KeyframeMorph", "MeshMorph", "VertexBlend", "morph_between", "ALL_METHODS", "BLENDS",
            "POSES", "SPACES", "WEIGHTS", "MAX_FRAMES", "load_keyframes", "load_mesh", "write_mesh",
            "write_sequence", "open_sequence", "is_mesh_like", "as_float_array",
-           "example_keyframes", "EXAMPLE_SETS", "MESH_SUFFIXES", "vertex_areas", "vertex_weights"]
+           "example_keyframes", "EXAMPLE_SETS", "MESH_SUFFIXES", "vertex_areas", "vertex_weights", "VertexNormals"]

@@ -65,6 +65,10 @@ class VertexBlend(KeyframeMorph):
         """The blend weights b(t), shape (F, K)."""
         return self.blend_curve(self.check_ts(ts))
 
+    def blend_weights(self, ts: ArrayLike) -> np.ndarray:
+        """The blend weights b(t), shape (F, K): frame(t) = sum_j b_j(t) X_j."""
+        return self.frame_coefficients(ts)
+
     @property
     def frame_matrix(self) -> np.ndarray:
         """The keyframes themselves, (K, 3N)."""

@@ -24,7 +24,7 @@ from ..curves import PiecewiseBezier, check_times, interpolate
 from ..errors import InvalidInputError
 from ..manifolds import KendallShapes, Manifold
 from ..types import ArrayLike, MeshLike, PathLike, Weights
-from .io import as_float_array, load_keyframes, write_sequence
+from .io import as_float_array, keyframe_uv, load_keyframes, write_sequence
 from .weights import vertex_weights
 
 __all__ = ["KeyframeMorph", "MAX_FRAMES", "WEIGHTS", "physical_memory"]
@@ -109,6 +109,9 @@ class KeyframeMorph:
         keyframes = list(keyframes)
         vertices, self.faces = load_keyframes(keyframes, faces)
         self.source_paths = tuple(Path(k) for k in keyframes if isinstance(k, str | os.PathLike))
+        first = keyframes[0] if keyframes else None
+        self._first = first if isinstance(first, str | os.PathLike) or hasattr(
+            first, "visual") else None
         self.keyframes = np.stack(vertices)
         self.closed = bool(closed)
         self.times = check_times(times, len(vertices), self.closed)
@@ -125,6 +128,12 @@ class KeyframeMorph:
     def from_files(cls, paths: Iterable[str | os.PathLike], **options):
         """The morph between keyframe mesh files (OBJ/PLY/OFF...); options as for the class."""
         return cls(list(paths), **options)
+
+    @cached_property
+    def uv(self) -> np.ndarray | None:
+        """The first keyframe's per-vertex texture coordinates (N, 2), if it has them (read on
+        first use, for export)."""
+        return keyframe_uv(self._first, self.n_vertices) if self._first is not None else None
 
     @cached_property
     def weights(self) -> np.ndarray:
@@ -159,6 +168,19 @@ class KeyframeMorph:
         if dtype not in cache:
             cache[dtype] = self.frame_matrix.astype(dtype)
         return cache[dtype]
+
+    def frame_span(self) -> np.ndarray | None:
+        """Columns (N, 3K + 1) whose span holds every coordinate column of every frame,
+        [1, X_1, ..., X_K]: frames are combinations of the keyframes turned by rotations,
+        plus offsets (None where they are not, as in the deformation space)."""
+        n = self.n_vertices
+        return np.concatenate([np.ones((n, 1)),
+                               self.keyframes.transpose(1, 0, 2).reshape(n, -1)], axis=1)
+
+    def blend_weights(self, ts: ArrayLike) -> np.ndarray | None:
+        """Weights b(t) (F, K), summing to 1, with frame(t) = sum_j b_j(t) X_j, when frames
+        are such blends of the keyframes (vertex blends); else None."""
+        return None
 
     # -- evaluation ------------------------------------------------------------------------------
     @property
@@ -225,11 +247,25 @@ class KeyframeMorph:
 
     def export(self, directory: PathLike, n_frames: int | None = None,
                ts: ArrayLike | None = None, fmt: str = "ply", *,
-               force: bool = False) -> list[Path]:
-        """Write the mesh sequence (frames with the keyframes' faces) as PLY or OBJ files
-        ``frame-0000.ply``, ... (see :func:`~morph.mesh.io.write_sequence`: a previous sequence in
-        the folder is replaced whole, other files are never touched, the keyframe files never
-        overwritten)."""
+               force: bool = False, **animation) -> list[Path]:
+        """Write the morph for other tools.
+
+        A path ending in ``.glb``, ``.gltf``, ``.usd``, ``.usda`` or ``.usdc`` gets one
+        animation file (glTF morph targets or a USD point cache, see
+        :func:`~morph.mesh.export.export_animation`, which takes the keyword options
+        ``fps``, ``targets`` and ``tolerance`` and also reports the achieved error). Any other
+        path is a folder for the mesh sequence: PLY or OBJ files ``frame-0000.ply``, ... (see
+        :func:`~morph.mesh.io.write_sequence`: a previous sequence in the folder is replaced
+        whole, other files are never touched, the keyframe files never overwritten).
+        """
+        from .export import ANIMATION_SUFFIXES, export_animation
+
+        if Path(directory).suffix.lower() in ANIMATION_SUFFIXES:
+            return [export_animation(self, directory, n_frames=n_frames, ts=ts,
+                                     **animation).path]
+        if animation:
+            raise InvalidInputError(f"{', '.join(animation)}: options of animation files "
+                                    f"({', '.join(ANIMATION_SUFFIXES)}) only")
         if ts is None:
             ts = self.sample_times(n_frames if n_frames is not None else 60)
         return write_sequence(directory, self.iter_frames(ts), self.faces, fmt=fmt,

@@ -17,7 +17,7 @@ from ..errors import InvalidInputError, KeyframeError
 from ..output import AtomicFile, OutputFolder
 from ..types import ArrayLike, MeshLike
 
-__all__ = ["load_keyframes", "load_mesh", "write_mesh", "write_sequence", "open_sequence",
+__all__ = ["load_keyframes", "load_mesh", "keyframe_uv", "write_mesh", "write_sequence", "open_sequence",
            "is_mesh_like", "as_float_array",
            "example_keyframes", "EXAMPLE_SETS", "MESH_SUFFIXES"]
 
@@ -91,6 +91,60 @@ def load_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
     if len(vertices) == 0 or len(faces) == 0:
         raise KeyframeError(f"{name}: no triangles found")
     return vertices, faces
+
+
+def keyframe_uv(item: MeshLike, n_vertices: int) -> np.ndarray | None:
+    """Per-vertex texture coordinates (n, 2) of a keyframe (a path or a trimesh), or None when
+    it has none, or when they are not one per vertex (an OBJ with seams, where a vertex has
+    several texture coordinates).
+
+    Parameters
+    ----------
+    item : path or trimesh.Trimesh
+    n_vertices : int
+
+    Returns
+    -------
+    ndarray, shape (n_vertices, 2), or None
+    """
+    if isinstance(item, str | os.PathLike):
+        path = Path(item)
+        if path.suffix.lower() == ".obj" and _obj_has_seams(path):
+            return None
+        import trimesh
+
+        try:
+            item = trimesh.load(path, process=False, maintain_order=True, force="mesh")
+        except Exception:  # read before; a file changed since has no usable UVs
+            return None
+    uv = getattr(getattr(item, "visual", None), "uv", None)
+    if uv is None:
+        return None
+    uv = np.asarray(uv, dtype=float)
+    if uv.shape != (n_vertices, 2) or not np.all(np.isfinite(uv)):
+        return None
+    return uv
+
+
+def _obj_has_seams(path: Path) -> bool:
+    """Whether an OBJ gives some vertex two different texture coordinates (trimesh's
+    order-keeping reader then keeps only one of them)."""
+    seen: dict[int, int] = {}
+    try:
+        with open(path, errors="replace") as fh:
+            for line in fh:
+                if not line.startswith("f "):
+                    continue
+                for corner in line.split()[1:]:
+                    parts = corner.split("/")
+                    if len(parts) < 2 or not parts[1]:
+                        continue
+                    v, t = int(parts[0]), int(parts[1])
+                    if seen.setdefault(v, t) != t:
+                        return True
+    except (OSError, ValueError):
+        return True
+    return False
 
 
 def _as_arrays(item, faces, label: str) -> tuple[np.ndarray, np.ndarray | None]:

@@ -212,6 +212,12 @@ class MeshMorph(KeyframeMorph):
             raise InvalidInputError(f"`{what}` exists in the Kendall space only (this morph's "
                                     f"space is {self.space!r})")
 
+    def frame_span(self) -> np.ndarray | None:
+        """[1, X_1, ..., X_K] in the Kendall space (see
+        :meth:`~morph.mesh.frames.KeyframeMorph.frame_span`); None in the deformation space,
+        whose per-face rotations leave any fixed span."""
+        return super().frame_span() if self.space == "kendall" else None
+
     def shapes(self, ts: ArrayLike) -> np.ndarray:
         """Pre-shapes Z(t) of the frames (centred, unit weighted norm), shape (F, N, 3)."""
         if self.space != "kendall":

@@ -8,6 +8,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..mesh import VertexNormals
+
 if TYPE_CHECKING:
     from .scene import Camera, RenderStyle
 
@@ -17,32 +19,19 @@ os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 __all__ = ["Scene"]
 
 
-def _vertex_normals(points: np.ndarray, faces: np.ndarray, incidence) -> np.ndarray:
-    """Area-weighted vertex normals: sum of the (unnormalised) normals of the adjacent faces."""
-    a, b, c = points[faces[:, 0]], points[faces[:, 1]], points[faces[:, 2]]
-    n = incidence @ np.cross(b - a, c - a)
-    norm = np.linalg.norm(n, axis=1, keepdims=True)
-    return n / np.where(norm > 0, norm, 1.0)
-
-
 class Scene:
     """A pyvista plotter with one mesh per panel, a fixed camera, updated frame by frame."""
 
     def __init__(self, faces: np.ndarray, n_vertices: int, panels: int, bounds: np.ndarray,
                  camera: Camera, style: RenderStyle):
         import pyvista as pv
-        import scipy.sparse as sp
-
         w, h = style.size
         self.faces = faces
         self.plotter = pv.Plotter(off_screen=True, shape=(1, panels), window_size=(w, h),
                                   border=False)
         self.plotter.set_background(style.background)
         cells = np.c_[np.full(len(faces), 3), faces].ravel()
-        rows = faces.ravel()
-        cols = np.repeat(np.arange(len(faces)), 3)
-        self.incidence = sp.csr_matrix((np.ones(len(rows)), (rows, cols)),
-                                       shape=(n_vertices, len(faces)))
+        self.normals = VertexNormals(faces, n_vertices)
         self.smooth = style.smooth
         self.meshes = []
         position = camera.resolve(bounds, aspect=(w / panels) / h)
@@ -73,7 +62,7 @@ class Scene:
         for mesh, x in zip(self.meshes, points, strict=True):
             mesh.points = x
             if self.smooth:
-                mesh.point_data["Normals"] = _vertex_normals(x, self.faces, self.incidence)
+                mesh.point_data["Normals"] = self.normals(x)
                 mesh.point_data.active_normals_name = "Normals"
         self.plotter.render()
         return self.plotter.screenshot(return_img=True)

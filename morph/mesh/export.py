@@ -1,0 +1,120 @@
+"""A morph out to other tools as one animation file: glTF morph targets or a USD point cache.
+
+The format comes from the file's extension (:data:`ANIMATION_SUFFIXES`). glTF holds the morph as
+morph targets and sampled weights (:mod:`morph.mesh.targets`, :mod:`morph.mesh.gltf`): exact for
+the Kendall morph and the vertex blends with a size independent of the number of frames,
+compressed to a tolerance for the deformation space. USD holds every frame's points
+(:mod:`morph.mesh.usd`).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..types import ArrayLike
+from .frames import KeyframeMorph
+from .gltf import GLTF_SUFFIXES, write_gltf
+from .targets import MorphTargets, morph_targets
+from .usd import USD_SUFFIXES, write_usd
+
+__all__ = ["export_animation", "AnimationExport", "ANIMATION_SUFFIXES"]
+
+ANIMATION_SUFFIXES = GLTF_SUFFIXES + USD_SUFFIXES
+
+
+@dataclass(frozen=True)
+class AnimationExport:
+    """What :func:`export_animation` wrote.
+
+    Attributes
+    ----------
+    path : Path
+    n_frames : int
+        Samples in the file (a closed morph's first frame is repeated at the end).
+    targets : MorphTargets or None
+        glTF only: the targets, weights and the achieved errors.
+    """
+
+    path: Path
+    n_frames: int
+    targets: MorphTargets | None = None
+
+
+def export_animation(morph: KeyframeMorph, path: str | os.PathLike, *,
+                     n_frames: int | None = None, ts: ArrayLike | None = None,
+                     fps: float = 24.0, targets: str = "auto",
+                     tolerance: float | None = None) -> AnimationExport:
+    """Write the morph as a ``.glb``/``.gltf`` morph-target animation or a
+    ``.usd``/``.usda``/``.usdc`` point cache, atomically; the keyframe files are never
+    overwritten.
+
+    Parameters
+    ----------
+    morph : KeyframeMorph
+    path : path
+    n_frames : int, optional
+        Samples, equally spaced (default: one second per keyframe interval at ``fps``).
+    ts : array_like, optional
+        Morph times of the samples instead.
+    fps : float, default: 24.0
+        Samples per second of the animation.
+    targets : {"auto", "span", "blend", "compressed", "frames"}, default: "auto"
+        glTF only (see :func:`~morph.mesh.targets.morph_targets`).
+    tolerance : float, optional
+        glTF compressed targets: the largest vertex error, relative to the bounding-box
+        diagonal.
+
+    Returns
+    -------
+    AnimationExport
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in ANIMATION_SUFFIXES:
+        raise InvalidInputError(f"{path.name}: unknown animation format "
+                                f"{path.suffix or '(none)'}; use one of "
+                                f"{', '.join(ANIMATION_SUFFIXES)}")
+    if not (isinstance(fps, int | float) and np.isfinite(fps) and fps > 0):
+        raise InvalidInputError(f"`fps` must be a positive finite number, got {fps!r}")
+    if ts is None:
+        intervals = len(morph.times) - 1
+        ts = morph.sample_times(n_frames if n_frames is not None
+                                else max(2, round(intervals * fps) + (0 if morph.closed else 1)))
+    ts = morph.check_ts(ts)
+    if suffix in GLTF_SUFFIXES:
+        mt = morph_targets(morph, ts, fps, kind=targets, tolerance=tolerance)
+        write_gltf(path, mt, morph.faces, uv=morph.uv, name=_name(morph),
+                   generator=_generator(), inputs=morph.source_paths)
+        return AnimationExport(path, len(mt.seconds), mt)
+    frames = morph.iter_frames(ts)
+    if morph.closed:
+        frames = _and_first_again(frames, morph.frame(ts[0]))
+    write_usd(path, frames, morph.faces, morph.n_vertices, fps, uv=morph.uv, name=_name(morph),
+              inputs=morph.source_paths)
+    return AnimationExport(path, len(ts) + (1 if morph.closed else 0))
+
+
+def _and_first_again(frames, first):
+    yield from frames
+    yield first
+
+
+def _name(morph: KeyframeMorph) -> str:
+    """A prim/node name: the first keyframe file's stem, made an identifier."""
+    stem = morph.source_paths[0].stem if morph.source_paths else "morph"
+    name = "".join(c if c.isalnum() or c == "_" else "_" for c in stem)
+    return name if name and not name[0].isdigit() else f"m_{name}"
+
+
+def _generator() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return f"morph {version('morph')}"
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "morph"

@@ -1,0 +1,252 @@
+"""A sampled morph as morph targets: a base mesh, fixed displacement fields and their weights.
+
+What glTF players and shape-key editors (Blender, three.js, game engines) show is
+
+    X(t_f) = B + sum_j w_fj T_j,
+
+with B the base mesh (here the first keyframe), T_j the targets and w_f the weights sampled at
+the frame times (players interpolate the weights linearly in between). Three ways to choose them:
+
+- ``"blend"`` (vertex blends): a frame is sum_j b_j(t) X_j with sum_j b_j = 1, so the targets are
+  the keyframes' differences X_j - X_0 and the weights b_j (j >= 1): K - 1 targets, exact.
+- ``"span"`` (the Kendall morph): every coordinate column of every frame lies in the column span
+  of [1, X_1, ..., X_K] (N × (3K + 1)), because geodesic de Casteljau only forms combinations of
+  its inputs turned by rotations and the pose is a similarity. With U (N × r) an orthonormal basis
+  of that span, target (c, i) is U[:, c] in coordinate i and frame f's weights are
+  U^T (X_f - B): 3r <= 9K + 3 targets, exact at every sample whatever the number of frames.
+- ``"compressed"`` (the deformation space, whose frames have no fixed span): the fewest principal
+  displacement fields of the samples — the SVD of the F × 3N differences D = X_f - B, by the
+  method of snapshots (eigenvectors V of D D^T; targets V_r^T D, weights V_r) — such that every
+  vertex of every sample is within a tolerance.
+- ``"frames"``: one target per sample, X_f - B; between two samples only their two weights are
+  non-zero (for players that limit active targets).
+
+Each target is scaled so that its weights stay in [-1, 1] (shape-key sliders). Normals are not
+linear in the positions: their targets are fitted by least squares to the same weights (players
+renormalise), and what is left goes into the fewest normal-only targets (zero displacement) that
+bring every normal within :data:`NORMAL_TOLERANCE`. The achieved position and normal errors,
+with the float32 rounding of the file, are reported.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from .frames import KeyframeMorph
+from .normals import VertexNormals
+
+__all__ = ["MorphTargets", "morph_targets", "TARGET_KINDS", "DEFAULT_TOLERANCE"]
+
+#: The ways of choosing targets ("auto": exact when the morph allows it — blend or span, or
+#: frames when there are fewer samples than those need — else compressed).
+TARGET_KINDS = ("auto", "span", "blend", "compressed", "frames")
+#: Default tolerance of compressed targets, relative to the diagonal of the frames' bounding box.
+DEFAULT_TOLERANCE = 1e-4
+#: Largest difference of a (unit) normal from the frame's that targets leave (~1.1 degrees).
+NORMAL_TOLERANCE = 0.02
+#: Singular values of the span's columns below this (relative) are dependent columns.
+SPAN_RCOND = 1e-12
+
+
+@dataclass(frozen=True)
+class MorphTargets:
+    """A base mesh, targets and sampled weights (see the module docstring).
+
+    Attributes
+    ----------
+    base : ndarray, shape (N, 3)
+    targets : ndarray, shape (T, N, 3)
+    weights : ndarray, shape (F, T)
+    seconds : ndarray, shape (F,)
+        Sample times in seconds, from 0.
+    normals, normal_targets : ndarray, shapes (N, 3) and (T, N, 3)
+    kind : str
+    error : float
+        Largest distance of a vertex of a sample from the morph's, float32 rounding included.
+    normal_error : float
+        Largest angle (radians) between a renormalised normal and the frame's own.
+    tolerance : float
+        The position tolerance asked for (compressed targets), absolute.
+    names : tuple of str
+        One name per target.
+    """
+
+    base: np.ndarray
+    targets: np.ndarray
+    weights: np.ndarray
+    seconds: np.ndarray
+    normals: np.ndarray
+    normal_targets: np.ndarray
+    kind: str
+    error: float
+    normal_error: float
+    tolerance: float
+    names: tuple[str, ...]
+
+    def positions(self, f: int) -> np.ndarray:
+        """The vertices a player shows at sample f, computed from the float32 values a file
+        holds, shape (N, 3)."""
+        w = self.weights[f].astype(np.float32).astype(float)
+        t = self.targets.astype(np.float32).astype(float)
+        return self.base.astype(np.float32) + np.tensordot(w, t, axes=1)
+
+
+def morph_targets(morph: KeyframeMorph, ts: np.ndarray, fps: float, *, kind: str = "auto",
+                  tolerance: float | None = None) -> MorphTargets:
+    """The morph's frames at times ``ts`` as morph targets, sampled ``fps`` times a second.
+
+    Parameters
+    ----------
+    morph : KeyframeMorph
+    ts : ndarray, shape (F,)
+        Morph times of the samples (e.g. :meth:`~KeyframeMorph.sample_times`). A closed morph
+        gets one more sample, its first frame again, so that a looping player closes the loop.
+    fps : float
+    kind : {"auto", "span", "blend", "compressed", "frames"}, default: "auto"
+    tolerance : float, optional
+        Largest vertex error of compressed targets, relative to the diagonal of the frames'
+        bounding box (default :data:`DEFAULT_TOLERANCE`).
+
+    Returns
+    -------
+    MorphTargets
+    """
+    if kind not in TARGET_KINDS:
+        raise InvalidInputError(f"`targets` must be one of {', '.join(TARGET_KINDS)}, "
+                                f"got {kind!r}")
+    rel = DEFAULT_TOLERANCE if tolerance is None else tolerance
+    if not (isinstance(rel, int | float) and np.isfinite(rel) and rel > 0):
+        raise InvalidInputError(f"`tolerance` must be a positive number, got {tolerance!r}")
+    ts = morph.check_ts(ts)
+    if len(ts) == 0:
+        raise InvalidInputError("no frames to export")
+    frames = morph.frames(ts)
+    weights_blend = morph.blend_weights(ts)
+    if morph.closed:
+        frames = np.concatenate([frames, frames[:1]])
+        if weights_blend is not None:
+            weights_blend = np.concatenate([weights_blend, weights_blend[:1]])
+    seconds = np.arange(len(frames)) / float(fps)
+    base = morph.keyframes[0]
+    diff = frames - base
+    lo, hi = frames.min(axis=(0, 1)), frames.max(axis=(0, 1))
+    tol = rel * float(np.linalg.norm(hi - lo))
+    span = morph.frame_span()
+    if kind == "auto":  # exact whenever the morph allows it, with the fewer targets
+        if weights_blend is not None:
+            kind = "blend" if len(morph.keyframes) - 1 < len(frames) else "frames"
+        elif span is not None:
+            kind = "span" if 3 * _basis(span).shape[1] < len(frames) else "frames"
+        else:
+            kind = "compressed"
+    if kind == "blend":
+        if weights_blend is None:
+            raise InvalidInputError("blend targets need a vertex blend (--method linear or "
+                                    "vertex-spline)")
+        targets = morph.keyframes[1:] - base
+        weights = weights_blend[:, 1:]
+        names = [f"keyframe {j}" for j in range(1, len(morph.keyframes))]
+    elif kind == "span":
+        if span is None:
+            raise InvalidInputError(f"this morph's frames have no fixed span (space "
+                                    f"{getattr(morph, 'space', '?')!r}); use compressed or "
+                                    "frames targets")
+        u = _basis(span)
+        coef = np.einsum("nc,fni->fci", u, diff)  # (F, r, 3)
+        weights = coef.reshape(len(frames), -1)
+        targets = np.zeros((3 * u.shape[1], len(base), 3))
+        for i in range(3):
+            targets[i::3, :, i] = u.T
+        names = [f"span {c} {'xyz'[i]}" for c in range(u.shape[1]) for i in range(3)]
+    elif kind == "frames":
+        targets, weights = diff, np.eye(len(frames))
+        names = [f"frame {f}" for f in range(len(frames))]
+    else:
+        weights, targets = _compressed(diff, tol)
+        names = [f"component {j}" for j in range(len(targets))]
+    weights, targets = _unit_weights(weights, targets)
+    normals_of = VertexNormals(morph.faces, morph.n_vertices)
+    base_normals = normals_of(base)
+    frame_normals = normals_of(frames)
+    dn = frame_normals - base_normals
+    normal_targets = _fit(weights, dn)
+    # What the position targets' weights cannot carry goes into normal-only targets (zero
+    # displacement), the fewest that bring every normal within NORMAL_TOLERANCE.
+    rest = dn - np.tensordot(weights, normal_targets, axes=1)
+    if np.linalg.norm(rest, axis=-1).max() > NORMAL_TOLERANCE:
+        extra_w, extra_t = _unit_weights(*_compressed(rest, NORMAL_TOLERANCE))
+        weights = np.concatenate([weights, extra_w], axis=1)
+        targets = np.concatenate([targets, np.zeros_like(extra_t)])
+        normal_targets = np.concatenate([normal_targets, extra_t])
+        names += [f"normals {j}" for j in range(len(extra_t))]
+    error = _position_error(base, targets, weights, frames)
+    shown = base_normals + np.tensordot(weights, normal_targets, axes=1)
+    shown /= np.maximum(np.linalg.norm(shown, axis=-1, keepdims=True), 1e-300)
+    cos = np.clip(np.sum(shown * frame_normals, axis=-1), -1.0, 1.0)
+    sin = np.linalg.norm(np.cross(shown, frame_normals), axis=-1)
+    has = np.linalg.norm(frame_normals, axis=-1) > 0
+    normal_error = float(np.arctan2(sin, cos)[has].max()) if has.any() else 0.0
+    return MorphTargets(base, targets, weights, seconds, base_normals, normal_targets, kind,
+                        error, normal_error, tol, tuple(names))
+
+
+def _position_error(base, targets, weights, frames, chunk: int = 16) -> float:
+    """Largest vertex distance between what a player computes from the float32 values and the
+    frames."""
+    b = base.astype(np.float32).astype(float)
+    t = targets.astype(np.float32).astype(float).reshape(len(targets), -1)
+    w = weights.astype(np.float32).astype(float)
+    worst = 0.0
+    for i in range(0, len(frames), chunk):
+        shown = (w[i : i + chunk] @ t).reshape(-1, *base.shape) + b
+        worst = max(worst, float(np.linalg.norm(shown - frames[i : i + chunk], axis=-1).max()))
+    return worst
+
+
+def _basis(span: np.ndarray) -> np.ndarray:
+    """An orthonormal basis (N, r) of the span of the columns (each scaled to unit length
+    first: the SVD then sees their directions, not their sizes)."""
+    scaled = span / np.maximum(np.linalg.norm(span, axis=0), 1e-300)
+    u, s, _ = np.linalg.svd(scaled, full_matrices=False)
+    return u[:, s > SPAN_RCOND * s[0]]
+
+
+def _compressed(diff: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """The fewest principal displacement fields with every sample's vertices within tol."""
+    f = len(diff)
+    d = diff.reshape(f, -1)
+    lam, v = np.linalg.eigh(d @ d.T)
+    v = v[:, np.argsort(lam)[::-1]]
+    proj = v.T @ d  # (F, 3N): row j = sigma_j times right singular vector j
+
+    def error(r: int) -> float:
+        rest = d - v[:, :r].astype(np.float32).astype(float) @ (
+            proj[:r].astype(np.float32).astype(float))
+        return float(np.sqrt((rest.reshape(f, -1, 3) ** 2).sum(axis=-1)).max())
+
+    lo, hi = 0, f  # error(f) is rounding only
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if error(mid) <= tol:
+            hi = mid
+        else:
+            lo = mid + 1
+    r = max(lo, 1)
+    return v[:, :r], proj[:r].reshape(r, *diff.shape[1:])
+
+
+def _unit_weights(weights: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Scale each target so that its weights span at most [-1, 1]."""
+    scale = np.abs(weights).max(axis=0)
+    scale = np.where(scale > 0, scale, 1.0)
+    return weights / scale, targets * scale[:, None, None]
+
+
+def _fit(weights: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Least-squares targets (T, N, 3) with weights @ targets ≈ values (F, N, 3)."""
+    flat = values.reshape(len(values), -1)
+    sol, *_ = np.linalg.lstsq(weights, flat, rcond=1e-10)
+    return sol.reshape(weights.shape[1], *values.shape[1:])
