@@ -170,6 +170,14 @@ def _add_morph_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--pose", default=POSES[0], choices=POSES,
                    help="interpolate position/size/orientation, or keep the first keyframe's")
     _add_weights_option(g)
+    _add_shape_keys_option(g)
+
+
+def _add_shape_keys_option(group) -> None:
+    group.add_argument("--shape-keys", type=lambda t: [x.strip() for x in t.split(",")],
+                       metavar="NAME,...",
+                       help="with one glTF keyframe file: the morph targets (shape keys) to "
+                            "use after its base mesh, by name or index (default: all)")
 
 
 def _add_weights_option(group) -> None:
@@ -249,18 +257,46 @@ def _build_compare(args, morph):
                      space=args.compare)
 
 
+def _keyframe_inputs(paths, shape_keys=None) -> tuple[list, np.ndarray | None, list[str]]:
+    """The keyframes named on the command line: the files, or one glTF's shape keys (its base
+    mesh and the targets chosen with --shape-keys, default all), with their faces and names."""
+    from .mesh.gltf import GLTF_SUFFIXES, load_shape_keys
+
+    paths = list(paths)
+    if len(paths) == 1 and Path(paths[0]).suffix.lower() in GLTF_SUFFIXES:
+        vertices, faces, names = load_shape_keys(paths[0], shape_keys)
+        names = [f"{Path(paths[0]).name}:{n}" for n in names]
+        if shape_keys is None:  # the file itself: the morph then also finds its UVs
+            return paths, None, names
+        return vertices, faces, names
+    if shape_keys is not None:
+        raise MorphError("--shape-keys: needs a single glTF keyframe file (.glb, .gltf)")
+    return paths, None, [Path(p).name for p in paths]
+
+
 def _build_morph(args, keyframes=None):
     from .mesh import morph_between
 
     keyframes = keyframes or args.keyframes
-    expected = len(keyframes) + (1 if args.closed else 0)
+    items, faces, _ = _keyframe_inputs(keyframes, getattr(args, "shape_keys", None))
+    expected = len(items) + (1 if args.closed else 0)
     if args.times is not None and len(args.times) != expected:
         raise MorphError(
-            f"--times: {len(args.times)} values for {len(keyframes)} keyframes, expected "
+            f"--times: {len(args.times)} values for {len(items)} keyframes, expected "
             f"{expected}{' (with --closed, one more: the time of return)' if args.closed else ''}")
-    return morph_between(list(keyframes), times=args.times, method=args.method,
-                         closed=args.closed, weights=args.weights, pose=args.pose,
-                         space=getattr(args, "space", SPACES[0]))
+    morph = morph_between(items, faces, times=args.times, method=args.method,
+                          closed=args.closed, weights=args.weights, pose=args.pose,
+                          space=getattr(args, "space", SPACES[0]))
+    # Outputs never overwrite the files named on the command line (shape keys included).
+    morph.source_paths = tuple(Path(p) for p in keyframes)
+    return morph
+
+
+def _n_keyframes(args) -> int:
+    """How many keyframes the command line names (a glTF's shape keys counted), cheaply."""
+    if len(args.keyframes) == 1:
+        return len(_keyframe_inputs(args.keyframes, getattr(args, "shape_keys", None))[2])
+    return len(args.keyframes)
 
 
 def _n_frames(args, n_keyframes: int) -> int:
@@ -301,7 +337,7 @@ def _animate(args, keyframes=None) -> int:
     from .render import open_writer, render_morph
 
     keyframes = keyframes or args.keyframes
-    n_frames = _n_frames(args, len(keyframes))
+    n_frames = _n_frames(args, len(keyframes) if len(keyframes) > 1 else _n_keyframes(args))
     camera, style = _camera_and_style(args)
     # The output is checked (and its temporary file made) before anything expensive is built.
     writer = open_writer(args.output, args.fps, inputs=keyframes, force=args.force)
@@ -362,7 +398,8 @@ def _export_sequence(args) -> int:
     except BaseException:
         out.discard()
         raise
-    paths = write_sequence(out, morph.iter_frames(ts), morph.faces, fmt=fmt)
+    paths = write_sequence(out, morph.iter_frames(ts), morph.faces, fmt=fmt, uv=morph.uv,
+                           normals=morph.has_normals)
     print(f"wrote {len(paths)} {fmt.upper()} files to {args.output}")
     return 0
 
@@ -380,7 +417,7 @@ def _export_animation(args) -> int:
     if args.frames:
         n_frames = args.frames
     else:
-        intervals = len(args.keyframes) - (0 if args.closed else 1)
+        intervals = _n_keyframes(args) - (0 if args.closed else 1)
         seconds = args.duration or float(max(intervals, 1))
         n_frames = max(2, round(seconds * args.fps) + (0 if args.closed else 1))
     # The output is checked before anything is built (then written atomically at the end).
@@ -414,8 +451,8 @@ def cmd_info(args) -> int:
     from .analysis import distance_matrix, frechet_mean
     from .mesh import load_keyframes, vertex_weights
 
-    vertices, faces = load_keyframes(args.keyframes)
-    names = [Path(p).name for p in args.keyframes]
+    items, faces, names = _keyframe_inputs(args.keyframes, args.shape_keys)
+    vertices, faces = load_keyframes(items, faces)
     print(f"{len(vertices)} keyframes, {len(vertices[0])} vertices, {len(faces)} faces each; "
           "connectivity shared (same vertex count, identical faces)")
     w = vertex_weights(vertices, faces, args.weights)
@@ -473,7 +510,8 @@ def cmd_modes(args) -> int:
     _n_frames(args, 2)  # the size and frame-count bounds of animate
     writer = open_writer(args.output, args.fps, inputs=args.keyframes, force=args.force)
     try:
-        vertices, faces = load_keyframes(args.keyframes)
+        items, faces, _ = _keyframe_inputs(args.keyframes, args.shape_keys)
+        vertices, faces = load_keyframes(items, faces)
         if len(vertices) < 3:
             raise MorphError(f"modes of variation need at least 3 shapes, got {len(vertices)}")
         w = vertex_weights(vertices, faces, args.weights)
@@ -606,6 +644,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = add("info", cmd_info, "vertex/face counts, connectivity check, pairwise shape distances")
     p.add_argument("keyframes", nargs="+", type=Path, metavar="KEYFRAME")
     _add_weights_option(p)
+    _add_shape_keys_option(p)
 
     p = add("modes", cmd_modes, "animate the first modes of variation of a shape set (tangent PCA)")
     p.add_argument("keyframes", nargs="+", type=Path, metavar="SHAPE",
@@ -619,6 +658,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--frames", type=_positive(int, MAX_FRAMES), default=48, metavar="N",
                    help="frames of one oscillation")
     _add_weights_option(g)
+    _add_shape_keys_option(g)
     _add_look_options(p)
     _add_parallel_options(p)
 

@@ -213,6 +213,31 @@ def test_existing_file_is_replaced_only_on_success(sandbox, capsys, name):
     assert out.read_bytes() != b"old" and not temporaries(root)
 
 
+@pytest.mark.parametrize("name", ["a.glb", "a.gltf", "a.usda", "a.usdc"])
+def test_existing_animation_file_is_replaced_only_on_success(sandbox, capsys, name):
+    root, work, keys = sandbox
+    out = root / name
+    out.write_bytes(b"old")
+    bad = work / "bad.ply"
+    bad.write_bytes(b"ply\nformat nonsense\n")
+    assert_refused(capsys, root, ["export", keys[0], bad, "-o", out], "bad.ply")
+    assert_refused(capsys, root, ["export", *keys, "-o", keys[0].with_suffix(".glb").parent
+                                  / keys[1].name], "unknown output format")
+    assert_refused(capsys, root, ["export", *keys, "-o", root / "nope" / name],
+                   "does not exist")
+    assert run(["export", *keys, "-o", out, "--frames", 3]) == 0
+    assert out.read_bytes() != b"old" and not temporaries(root)
+
+
+def test_animation_file_equal_to_an_input_is_refused(sandbox, capsys):
+    root, work, keys = sandbox
+    glb = root / "keys.glb"
+    assert run(["export", *keys, "-o", glb, "--frames", 3]) == 0
+    capsys.readouterr()
+    assert_refused(capsys, root, ["export", glb, "-o", glb], "is an input")
+    assert_refused(capsys, root, ["export", glb, "--shape-keys", "0", "-o", glb], "is an input")
+
+
 def test_output_checked_before_the_morph_is_built(sandbox, capsys, monkeypatch):
     root, work, keys = sandbox
 
@@ -250,14 +275,16 @@ def _limited(limit_bytes: int):
     return preexec
 
 
-@pytest.mark.parametrize("name", ["a.mp4", "a.gif"])
+@pytest.mark.parametrize("name", ["a.mp4", "a.gif", "a.glb", "a.usdc"])
 def test_disk_full_keeps_the_old_file(sandbox, name):
     root, work, keys = sandbox
     out = root / name
     out.write_bytes(b"old good file")
     subprocess.run([sys.executable, "-c", "import pyvista"], check=True)  # font caches, unlimited
-    result = subprocess.run([EXE, "animate", *map(str, keys), "-o", str(out), "--frames", "60",
-                             "--size", "128x128", "--quiet"], capture_output=True, text=True,
+    command = (["animate", "--size", "128x128", "--quiet"] if name[-3:] in ("mp4", "gif")
+               else ["export"])
+    result = subprocess.run([EXE, command[0], *map(str, keys), "-o", str(out), "--frames",
+                             "60", *command[1:]], capture_output=True, text=True,
                             preexec_fn=_limited(3000), timeout=120)
     assert result.returncode == 2, result.stderr
     assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr

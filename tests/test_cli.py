@@ -104,7 +104,7 @@ ERRORS = [
     (["animate", *TUBE, "-o", "{tmp}/x.gif", "--frames", "0"], "--frames"),
     (["animate", *TUBE, "-o", "{tmp}/x.gif", "--frames", "3", "--duration", "2"], "not allowed"),
     (["animate", TUBE[0], "{tmp}/junk.ply", "-o", "{tmp}/x.gif"], "junk.ply"),
-    (["export", *TUBE, "-o", "{tmp}/file.gif"], "not a folder"),
+    (["export", *TUBE, "-o", "{tmp}/file.gif"], "unknown output format .gif"),
     (["info", TUBE[0], "{tmp}/missing.obj"], "missing.obj"),
     (["animate", *TUBE], "-o/--output"),
     (["frobnicate"], "invalid choice"),

@@ -1,14 +1,18 @@
 """Meshes: keyframe I/O, vertex weights, and the morphs (shape space and vertex blends)."""
 
 from .blend import BLENDS, VertexBlend
+from .export import ANIMATION_SUFFIXES, AnimationExport, export_animation
 from .factory import ALL_METHODS, morph_between
 from .frames import MAX_FRAMES, WEIGHTS, KeyframeMorph
+from .gltf import load_shape_keys, write_gltf
 from .io import (
     EXAMPLE_SETS,
     MESH_SUFFIXES,
     as_float_array,
     example_keyframes,
     is_mesh_like,
+    keyframe_has_normals,
+    keyframe_uv,
     load_keyframes,
     load_mesh,
     open_sequence,
@@ -17,9 +21,14 @@ from .io import (
 )
 from .morph import POSES, SPACES, MeshMorph
 from .normals import VertexNormals
+from .targets import TARGET_KINDS, MorphTargets, morph_targets
+from .usd import write_usd
 from .weights import vertex_areas, vertex_weights
 
 __all__ = ["KeyframeMorph", "MeshMorph", "VertexBlend", "morph_between", "ALL_METHODS", "BLENDS",
            "POSES", "SPACES", "WEIGHTS", "MAX_FRAMES", "load_keyframes", "load_mesh", "write_mesh",
            "write_sequence", "open_sequence", "is_mesh_like", "as_float_array",
-           "example_keyframes", "EXAMPLE_SETS", "MESH_SUFFIXES", "vertex_areas", "vertex_weights", "VertexNormals"]
+           "example_keyframes", "EXAMPLE_SETS", "MESH_SUFFIXES", "vertex_areas", "vertex_weights",
+           "VertexNormals", "MorphTargets", "morph_targets", "TARGET_KINDS", "export_animation",
+           "AnimationExport", "ANIMATION_SUFFIXES", "write_gltf", "load_shape_keys", "write_usd",
+           "keyframe_uv", "keyframe_has_normals"]

@@ -24,7 +24,13 @@ from ..curves import PiecewiseBezier, check_times, interpolate
 from ..errors import InvalidInputError
 from ..manifolds import KendallShapes, Manifold
 from ..types import ArrayLike, MeshLike, PathLike, Weights
-from .io import as_float_array, keyframe_uv, load_keyframes, write_sequence
+from .io import (
+    as_float_array,
+    keyframe_has_normals,
+    keyframe_uv,
+    load_keyframes,
+    write_sequence,
+)
 from .weights import vertex_weights
 
 __all__ = ["KeyframeMorph", "MAX_FRAMES", "WEIGHTS", "physical_memory"]
@@ -134,6 +140,11 @@ class KeyframeMorph:
         """The first keyframe's per-vertex texture coordinates (N, 2), if it has them (read on
         first use, for export)."""
         return keyframe_uv(self._first, self.n_vertices) if self._first is not None else None
+
+    @cached_property
+    def has_normals(self) -> bool:
+        """Whether the first keyframe file stores vertex normals (exports then write them)."""
+        return self._first is not None and keyframe_has_normals(self._first)
 
     @cached_property
     def weights(self) -> np.ndarray:
@@ -269,7 +280,8 @@ class KeyframeMorph:
         if ts is None:
             ts = self.sample_times(n_frames if n_frames is not None else 60)
         return write_sequence(directory, self.iter_frames(ts), self.faces, fmt=fmt,
-                              inputs=self.source_paths, force=force)
+                              inputs=self.source_paths, force=force, uv=self.uv,
+                              normals=self.has_normals)
 
     def __repr__(self) -> str:
         k, n, _ = self.keyframes.shape

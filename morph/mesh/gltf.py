@@ -3,11 +3,12 @@
 Written (:func:`write_gltf`): one mesh whose primitive has the base mesh (POSITION with min/max,
 NORMAL, TEXCOORD_0 when there are UVs, indices) and the morph targets of a
 :class:`~morph.mesh.targets.MorphTargets` (POSITION and NORMAL displacements; the normal-only
-targets' POSITION accessors share one buffer view of zeros), one node, and one animation whose channel drives the node's ``weights`` with LINEAR
-interpolation at the sample times. Target names go in ``mesh.extras.targetNames`` (Blender reads
-them as shape-key names). ``.glb`` is the binary container (a JSON chunk and a BIN chunk, each
-4-byte aligned); ``.gltf`` is the JSON with the buffer embedded as a base64 data URI, so that
-either is one self-contained file. Reference: the glTF 2.0 specification, Khronos, 2021.
+targets' POSITION accessors share one buffer view of zeros), one node, and one animation
+whose channel drives the node's ``weights`` with LINEAR interpolation at the sample times.
+Target names go in ``mesh.extras.targetNames`` (Blender reads them as shape-key names).
+``.glb`` is the binary container (a JSON chunk and a BIN chunk, each 4-byte aligned);
+``.gltf`` is the JSON with the buffer embedded as a base64 data URI, so that either is one
+self-contained file. Reference: the glTF 2.0 specification, Khronos, 2021.
 
 Read (:func:`load_shape_keys`): the base mesh of a glTF (``.glb`` / ``.gltf``) and its morph
 targets as keyframes, the way Blender exports shape keys: every triangle primitive of the first
@@ -23,12 +24,15 @@ import os
 import struct
 from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import KeyframeError
 from ..output import AtomicFile
-from .targets import MorphTargets
+
+if TYPE_CHECKING:
+    from .targets import MorphTargets
 
 __all__ = ["write_gltf", "load_shape_keys", "read_gltf", "GLTF_SUFFIXES"]
 

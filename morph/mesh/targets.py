@@ -21,7 +21,8 @@ the frame times (players interpolate the weights linearly in between). Three way
 - ``"frames"``: one target per sample, X_f - B; between two samples only their two weights are
   non-zero (for players that limit active targets).
 
-Each target is scaled so that its weights stay in [-1, 1] (shape-key sliders). Normals are not
+Each target but the blend's (which stay the keyframes' differences) is scaled so that its
+weights stay in [-1, 1] (shape-key sliders). Normals are not
 linear in the positions: their targets are fitted by least squares to the same weights (players
 renormalise), and what is left goes into the fewest normal-only targets (zero displacement) that
 bring every normal within :data:`NORMAL_TOLERANCE`. The achieved position and normal errors,
@@ -167,7 +168,8 @@ def morph_targets(morph: KeyframeMorph, ts: np.ndarray, fps: float, *, kind: str
     else:
         weights, targets = _compressed(diff, tol)
         names = [f"component {j}" for j in range(len(targets))]
-    weights, targets = _unit_weights(weights, targets)
+    if kind != "blend":  # blend targets stay the keyframes' differences (shape keys)
+        weights, targets = _unit_weights(weights, targets)
     normals_of = VertexNormals(morph.faces, morph.n_vertices)
     base_normals = normals_of(base)
     frame_normals = normals_of(frames)

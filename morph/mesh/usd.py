@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InvalidInputError
+from ..errors import EncoderError, InvalidInputError
 from ..output import AtomicFile
 from .normals import VertexNormals
 
@@ -94,12 +94,21 @@ def write_usd(path: str | os.PathLike, frames: Iterable[np.ndarray], faces: np.n
     stage.SetStartTimeCode(0)
     stage.SetEndTimeCode(count - 1)
     with AtomicFile(path, inputs=inputs, check=_check_readable) as tmp:
-        if not stage.GetRootLayer().Export(str(tmp)):
-            raise InvalidInputError(f"{path.name}: USD could not write the file")
+        try:
+            written = stage.GetRootLayer().Export(str(tmp))
+        except Exception as exc:  # pxr.Tf.ErrorException: disk full, permissions, ...
+            reason = str(exc).strip().splitlines()[-1].strip() if str(exc).strip() else exc
+            raise EncoderError(f"{path.name}: USD could not write the file ({reason})") from None
+        if not written:
+            raise EncoderError(f"{path.name}: USD could not write the file")
     return path
 
 
 def _check_readable(path: Path) -> None:
     _, Usd, _, _ = _pxr()
-    if Usd.Stage.Open(str(path)) is None:
-        raise InvalidInputError(f"{path.name}: the USD file written cannot be read back")
+    try:
+        stage = Usd.Stage.Open(str(path))
+    except Exception:  # pxr.Tf.ErrorException
+        stage = None
+    if stage is None:
+        raise EncoderError(f"{path.name}: the USD file written cannot be read back")
