@@ -398,7 +398,8 @@ def _export_sequence(args) -> int:
     except BaseException:
         out.discard()
         raise
-    paths = write_sequence(out, morph.iter_frames(ts), morph.faces, fmt=fmt, uv=morph.uv,
+    paths = write_sequence(out, morph.iter_frames(ts), morph.faces, fmt=fmt,
+                           texture=morph.texture,
                            normals=morph.has_normals)
     print(f"wrote {len(paths)} {fmt.upper()} files to {args.output}")
     return 0

@@ -378,7 +378,7 @@ def test_export_command(tmp_path, key_files, capsys):
 def test_sequences_keep_uvs_and_normals(tmp_path, key_files):
     paths, uv = key_files
     m = MeshMorph.from_files(paths)
-    assert m.has_normals and m.uv is not None
+    assert m.has_normals and m.texture.per_vertex is not None
     for fmt in ("ply", "obj"):
         files = m.export(tmp_path / fmt, n_frames=3, fmt=fmt)
         back = trimesh.load(files[1], process=False, maintain_order=True)
@@ -418,3 +418,67 @@ def test_glb_container_layout(tmp_path, key_files):
     assert blen % 4 == 0 and bkind == 0x004E4942 and 28 + jlen + blen == len(raw)
     assert doc["buffers"][0]["byteLength"] <= blen
     assert read_gltf(path)[0] == doc
+
+
+# -- texture seams ------------------------------------------------------------------------------
+def _seamed_obj(path: Path, v: np.ndarray, n_around: int, n_along: int) -> None:
+    """A tube OBJ whose texture wraps around: the first column of vertices has u = 0 and, on the
+    faces that close the ring, u = 1 (a seam: two coordinates for one vertex)."""
+    lines = [f"v {x:.10g} {y:.10g} {z:.10g}" for x, y, z in v]
+    uv = [(j / n_around, i / (n_along - 1)) for i in range(n_along) for j in range(n_around)]
+    uv += [(1.0, i / (n_along - 1)) for i in range(n_along)]  # the seam's second copies
+    uv += [(0.5, 0.0), (0.5, 1.0)]  # the caps' centres
+    lines += [f"vt {a:.10g} {b:.10g}" for a, b in uv]
+    ring = n_around * n_along
+
+    def t(vertex: int, wrap: bool) -> int:
+        if vertex >= ring:
+            return ring + n_along + (vertex - ring)
+        i, j = divmod(vertex, n_around)
+        return ring + i if (wrap and j == 0) else vertex
+
+    for face in small_tube(n_around, n_along)[1]:
+        wrap = any(x < ring and x % n_around == n_around - 1 for x in face)
+        lines.append("f " + " ".join(f"{x + 1}/{t(x, wrap) + 1}" for x in face))
+    path.write_text("\n".join(lines) + "\n")
+
+
+def test_texture_seams_are_kept(tmp_path):
+    pytest.importorskip("pxr")
+    from pxr import Usd, UsdGeom
+
+    keys, f = _keys(3)
+    paths = []
+    for j, k in enumerate(keys):
+        paths.append(tmp_path / f"s-{j}.obj")
+        _seamed_obj(paths[-1], k, 8, 6)
+    m = MeshMorph.from_files(paths)
+    np.testing.assert_array_equal(m.faces, f)
+    tex = m.texture
+    assert tex is not None and tex.per_vertex is None and len(tex.vertex) == m.n_vertices + 6
+    corner_u = tex.uv[tex.faces][..., 0]
+    assert corner_u.max() == 1.0  # the ring is closed by u = 1, not back to 0
+    np.testing.assert_allclose(tex.uv[:m.n_vertices - 2, 0] * 8 % 1, 0, atol=1e-9)
+    ts = m.sample_times(50)
+    frames = m.frames(ts)
+    # glTF: seam vertices split, each with its position, normal and targets
+    out = export_animation(m, tmp_path / "s.glb", ts=ts, fps=FPS).path
+    points, _ = _vtk_frames(out, [0.0, 17 / FPS])
+    np.testing.assert_allclose(points[1], frames[17][tex.vertex], atol=1e-5)
+    doc, _ = read_gltf(out)
+    assert doc["accessors"][doc["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"]][
+        "count"] == len(tex.vertex)
+    # USD: the mesh's own vertices, coordinates per face corner
+    out = export_animation(m, tmp_path / "s.usda", ts=ts, fps=FPS).path
+    stage = Usd.Stage.Open(str(out))
+    mesh = UsdGeom.Mesh(stage.GetDefaultPrim().GetChildren()[0])
+    st = UsdGeom.PrimvarsAPI(mesh).GetPrimvar("st")
+    assert st.GetInterpolation() == UsdGeom.Tokens.faceVarying
+    np.testing.assert_allclose(np.array(st.ComputeFlattened()).reshape(-1, 3, 2),
+                               tex.uv[tex.faces], atol=1e-6)
+    # OBJ sequence: vertices in order, coordinates per corner, read back the same
+    files = m.export(tmp_path / "seq", n_frames=2, fmt="obj")
+    back = MeshMorph.from_files([files[0], files[1]])
+    np.testing.assert_allclose(back.keyframes, frames[[0, -1]], atol=1e-8)
+    np.testing.assert_allclose(back.texture.uv[back.texture.faces], tex.uv[tex.faces],
+                               atol=1e-9)

@@ -8,11 +8,12 @@ from .gltf import load_shape_keys, write_gltf
 from .io import (
     EXAMPLE_SETS,
     MESH_SUFFIXES,
+    TextureCoordinates,
     as_float_array,
     example_keyframes,
     is_mesh_like,
     keyframe_has_normals,
-    keyframe_uv,
+    keyframe_texture,
     load_keyframes,
     load_mesh,
     open_sequence,
@@ -31,4 +32,4 @@ __all__ = ["KeyframeMorph", "MeshMorph", "VertexBlend", "morph_between", "ALL_ME
            "example_keyframes", "EXAMPLE_SETS", "MESH_SUFFIXES", "vertex_areas", "vertex_weights",
            "VertexNormals", "MorphTargets", "morph_targets", "TARGET_KINDS", "export_animation",
            "AnimationExport", "ANIMATION_SUFFIXES", "write_gltf", "load_shape_keys", "write_usd",
-           "keyframe_uv", "keyframe_has_normals"]
+           "keyframe_texture", "TextureCoordinates", "keyframe_has_normals"]

@@ -88,14 +88,14 @@ def export_animation(morph: KeyframeMorph, path: str | os.PathLike, *,
     ts = morph.check_ts(ts)
     if suffix in GLTF_SUFFIXES:
         mt = morph_targets(morph, ts, fps, kind=targets, tolerance=tolerance)
-        write_gltf(path, mt, morph.faces, uv=morph.uv, name=_name(morph),
+        write_gltf(path, mt, morph.faces, texture=morph.texture, name=_name(morph),
                    generator=_generator(), inputs=morph.source_paths)
         return AnimationExport(path, len(mt.seconds), mt)
     frames = morph.iter_frames(ts)
     if morph.closed:
         frames = _and_first_again(frames, morph.frame(ts[0]))
-    write_usd(path, frames, morph.faces, morph.n_vertices, fps, uv=morph.uv, name=_name(morph),
-              inputs=morph.source_paths)
+    write_usd(path, frames, morph.faces, morph.n_vertices, fps, texture=morph.texture,
+              name=_name(morph), inputs=morph.source_paths)
     return AnimationExport(path, len(ts) + (1 if morph.closed else 0))
 
 

@@ -25,9 +25,10 @@ from ..errors import InvalidInputError
 from ..manifolds import KendallShapes, Manifold
 from ..types import ArrayLike, MeshLike, PathLike, Weights
 from .io import (
+    TextureCoordinates,
     as_float_array,
     keyframe_has_normals,
-    keyframe_uv,
+    keyframe_texture,
     load_keyframes,
     write_sequence,
 )
@@ -136,10 +137,12 @@ class KeyframeMorph:
         return cls(list(paths), **options)
 
     @cached_property
-    def uv(self) -> np.ndarray | None:
-        """The first keyframe's per-vertex texture coordinates (N, 2), if it has them (read on
-        first use, for export)."""
-        return keyframe_uv(self._first, self.n_vertices) if self._first is not None else None
+    def texture(self) -> TextureCoordinates | None:
+        """The first keyframe's texture coordinates, if it has them (read on first use, for
+        export; see :func:`~morph.mesh.io.keyframe_texture`)."""
+        if self._first is None:
+            return None
+        return keyframe_texture(self._first, self.faces, self.n_vertices)
 
     @cached_property
     def has_normals(self) -> bool:
@@ -280,7 +283,8 @@ class KeyframeMorph:
         if ts is None:
             ts = self.sample_times(n_frames if n_frames is not None else 60)
         return write_sequence(directory, self.iter_frames(ts), self.faces, fmt=fmt,
-                              inputs=self.source_paths, force=force, uv=self.uv,
+                              inputs=self.source_paths, force=force,
+                              texture=self.texture,
                               normals=self.has_normals)
 
     def __repr__(self) -> str:

@@ -32,6 +32,7 @@ from ..errors import KeyframeError
 from ..output import AtomicFile
 
 if TYPE_CHECKING:
+    from .io import TextureCoordinates
     from .targets import MorphTargets
 
 __all__ = ["write_gltf", "load_shape_keys", "read_gltf", "GLTF_SUFFIXES"]
@@ -98,8 +99,8 @@ class _Builder:
 
 
 def write_gltf(path: str | os.PathLike, targets: MorphTargets, faces: np.ndarray, *,
-               uv: np.ndarray | None = None, name: str = "morph", generator: str = "morph",
-               inputs: Iterable = ()) -> Path:
+               texture: TextureCoordinates | None = None, name: str = "morph",
+               generator: str = "morph", inputs: Iterable = ()) -> Path:
     """Write a morph-target animation as ``.glb`` or ``.gltf``, atomically (see
     :class:`morph.output.AtomicFile`); ``inputs`` are never overwritten.
 
@@ -109,9 +110,10 @@ def write_gltf(path: str | os.PathLike, targets: MorphTargets, faces: np.ndarray
         Ending in ``.glb`` (binary) or ``.gltf`` (JSON, buffer embedded).
     targets : MorphTargets
     faces : ndarray, shape (M, 3)
-    uv : ndarray, shape (N, 2), optional
-        Texture coordinates per vertex, origin at the bottom left (as in OBJ/PLY; written
-        flipped to glTF's top-left origin).
+    texture : TextureCoordinates, optional
+        Texture coordinates (origin at the bottom left, as in OBJ/PLY; written flipped to
+        glTF's top-left origin). glTF has one set per vertex: vertices on seams are written
+        once per coordinate, with their positions, normals and targets.
     name : str, default: "morph"
     generator : str, default: "morph"
     inputs : iterable of paths, optional
@@ -124,14 +126,18 @@ def write_gltf(path: str | os.PathLike, targets: MorphTargets, faces: np.ndarray
     suffix = path.suffix.lower()
     if suffix not in GLTF_SUFFIXES:
         raise KeyframeError(f"{path.name}: a glTF file must end in .glb or .gltf")
-    n = len(targets.base)
+    split = slice(None) if texture is None else texture.vertex
+    if texture is not None:
+        faces = texture.faces
+    base = targets.base[split]
+    n = len(base)
     b = _Builder()
-    attributes = {"POSITION": b.add(targets.base.astype(np.float32), "VEC3",
+    attributes = {"POSITION": b.add(base.astype(np.float32), "VEC3",
                                     target=_ARRAY_BUFFER, bounds=True),
-                  "NORMAL": b.add(targets.normals.astype(np.float32), "VEC3",
+                  "NORMAL": b.add(targets.normals[split].astype(np.float32), "VEC3",
                                   target=_ARRAY_BUFFER)}
-    if uv is not None:
-        st = np.asarray(uv, dtype=np.float32).copy()
+    if texture is not None:
+        st = np.asarray(texture.uv, dtype=np.float32).copy()
         st[:, 1] = 1.0 - st[:, 1]
         attributes["TEXCOORD_0"] = b.add(st, "VEC2", target=_ARRAY_BUFFER)
     index_type = np.uint16 if n <= 65535 else np.uint32
@@ -139,10 +145,10 @@ def write_gltf(path: str | os.PathLike, targets: MorphTargets, faces: np.ndarray
                     target=_ELEMENT_ARRAY_BUFFER)
     prim_targets = []
     for t, nt in zip(targets.targets, targets.normal_targets, strict=True):
-        pos = (b.add(t.astype(np.float32), "VEC3", target=_ARRAY_BUFFER, bounds=True)
+        pos = (b.add(t[split].astype(np.float32), "VEC3", target=_ARRAY_BUFFER, bounds=True)
                if np.any(t) else b.zeros(n))
         prim_targets.append({"POSITION": pos,
-                             "NORMAL": b.add(nt.astype(np.float32), "VEC3",
+                             "NORMAL": b.add(nt[split].astype(np.float32), "VEC3",
                                              target=_ARRAY_BUFFER)})
     times = b.add(targets.seconds.astype(np.float32), "SCALAR", bounds=True)
     weights = b.add(targets.weights.astype(np.float32).ravel(), "SCALAR")

@@ -13,12 +13,16 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import EncoderError, InvalidInputError
 from ..output import AtomicFile
 from .normals import VertexNormals
+
+if TYPE_CHECKING:
+    from .io import TextureCoordinates
 
 __all__ = ["write_usd", "USD_SUFFIXES"]
 
@@ -35,7 +39,7 @@ def _pxr():
 
 
 def write_usd(path: str | os.PathLike, frames: Iterable[np.ndarray], faces: np.ndarray,
-              n_vertices: int, fps: float, *, uv: np.ndarray | None = None,
+              n_vertices: int, fps: float, *, texture: TextureCoordinates | None = None,
               name: str = "morph", inputs: Iterable = ()) -> Path:
     """Write frames as a USD point cache, atomically; ``inputs`` are never overwritten.
 
@@ -48,8 +52,9 @@ def write_usd(path: str | os.PathLike, frames: Iterable[np.ndarray], faces: np.n
     faces : ndarray, shape (M, 3)
     n_vertices : int
     fps : float
-    uv : ndarray, shape (N, 2), optional
-        Per-vertex texture coordinates (primvar ``st``).
+    texture : TextureCoordinates, optional
+        Texture coordinates: primvar ``st``, per vertex, or per face corner (indexed) when
+        there are seams.
     name : str, default: "morph"
     inputs : iterable of paths, optional
 
@@ -73,10 +78,14 @@ def write_usd(path: str | os.PathLike, frames: Iterable[np.ndarray], faces: np.n
     mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)  # a polygon mesh, shaded by normals
     mesh.CreateFaceVertexCountsAttr(Vt.IntArray.FromNumpy(np.full(len(faces), 3, np.int32)))
     mesh.CreateFaceVertexIndicesAttr(Vt.IntArray.FromNumpy(faces.ravel().astype(np.int32)))
-    if uv is not None:
+    if texture is not None:
+        per_vertex = texture.per_vertex
         st = UsdGeom.PrimvarsAPI(mesh).CreatePrimvar(
-            "st", Sdf.ValueTypeNames.TexCoord2fArray, UsdGeom.Tokens.vertex)
-        st.Set(Vt.Vec2fArray.FromNumpy(np.asarray(uv, dtype=np.float32)))
+            "st", Sdf.ValueTypeNames.TexCoord2fArray,
+            UsdGeom.Tokens.vertex if per_vertex is not None else UsdGeom.Tokens.faceVarying)
+        st.Set(Vt.Vec2fArray.FromNumpy(np.asarray(texture.uv, dtype=np.float32)))
+        if per_vertex is None:
+            st.SetIndices(Vt.IntArray.FromNumpy(texture.faces.ravel().astype(np.int32)))
     points, normals, extent = (mesh.CreatePointsAttr(), mesh.CreateNormalsAttr(),
                                mesh.CreateExtentAttr())
     mesh.SetNormalsInterpolation(UsdGeom.Tokens.vertex)
