@@ -421,10 +421,13 @@ def _export_animation(args) -> int:
         intervals = _n_keyframes(args) - (0 if args.closed else 1)
         seconds = args.duration or float(max(intervals, 1))
         n_frames = max(2, round(seconds * args.fps) + (0 if args.closed else 1))
+    if n_frames > MAX_FRAMES:
+        raise MorphError(f"{n_frames} frames requested, more than {MAX_FRAMES}; ask for fewer "
+                         "(--frames, --duration, --fps)")
     # The output is checked before anything is built (then written atomically at the end).
     AtomicFile(args.output, inputs=args.keyframes).discard()
     morph = _build_morph(args)
-    info = export_animation(morph, args.output, n_frames=min(n_frames, MAX_FRAMES),
+    info = export_animation(morph, args.output, n_frames=n_frames,
                             fps=args.fps, targets=args.targets or "auto",
                             tolerance=args.tolerance)
     size = info.path.stat().st_size

@@ -482,3 +482,17 @@ def test_texture_seams_are_kept(tmp_path):
     np.testing.assert_allclose(back.keyframes, frames[[0, -1]], atol=1e-8)
     np.testing.assert_allclose(back.texture.uv[back.texture.faces], tex.uv[tex.faces],
                                atol=1e-9)
+
+
+def test_requests_beyond_the_machine_fail_before_work(tmp_path, key_files, capsys, monkeypatch):
+    import morph.mesh.targets as targets
+
+    paths, _ = key_files
+    assert main(["export", *map(str, paths), "-o", str(tmp_path / "a.glb"), "--duration",
+                 "86400", "--fps", "240"]) == 2
+    assert "more than 100000" in capsys.readouterr().err
+    monkeypatch.setattr(targets, "physical_memory", lambda: 10**4)
+    assert main(["export", *map(str, paths), "-o", str(tmp_path / "a.glb")]) == 2
+    err = capsys.readouterr().err
+    assert "more than this machine's memory" in err and len(err.splitlines()) == 1
+    assert not list(tmp_path.iterdir())

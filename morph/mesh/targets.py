@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidInputError
-from .frames import KeyframeMorph
+from .frames import KeyframeMorph, physical_memory
 from .normals import VertexNormals
 
 __all__ = ["MorphTargets", "morph_targets", "TARGET_KINDS", "DEFAULT_TOLERANCE"]
@@ -124,6 +124,13 @@ def morph_targets(morph: KeyframeMorph, ts: np.ndarray, fps: float, *, kind: str
     ts = morph.check_ts(ts)
     if len(ts) == 0:
         raise InvalidInputError("no frames to export")
+    # The samples, their differences and normals are held at once (about six copies).
+    need = 6 * (len(ts) + 1) * morph.n_vertices * 3 * 8
+    if need > physical_memory():
+        raise InvalidInputError(
+            f"{len(ts)} frames of {morph.n_vertices} vertices need about {need / 2**30:.1f} GiB "
+            "to turn into morph targets, more than this machine's memory; ask for fewer frames "
+            "(or write USD, which streams them)")
     frames = morph.frames(ts)
     weights_blend = morph.blend_weights(ts)
     if morph.closed:
