@@ -2,7 +2,8 @@
 
 Every analysis function takes shapes the way :class:`~morph.MeshMorph` takes keyframes: paths
 (OBJ/PLY/OFF/glTF), ``trimesh.Trimesh``, ``pyvista.PolyData``, or (k, m) arrays of points
-(landmarks, in 2-D or 3-D). The metric is tr(X^T diag(w) Y) with weights w:
+(landmarks, in 2-D or 3-D); or landmark files (TPS, NTS, CSV/TSV: every specimen of each file,
+see :mod:`morph.mesh.landmarks`). The metric is tr(X^T diag(w) Y) with weights w:
 
 - ``weights=None`` (default): lumped vertex areas for meshes (the same default as ``morph
   info`` and ``MeshMorph``, see :func:`~morph.mesh.weights.vertex_weights`), uniform for plain
@@ -12,14 +13,17 @@ Every analysis function takes shapes the way :class:`~morph.MeshMorph` takes key
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from ..errors import InvalidInputError
 from ..manifolds import KendallShapes
 from ..mesh import as_float_array, is_mesh_like, load_keyframes, vertex_weights
+from ..mesh.landmarks import is_landmark_file, load_landmarks
 from ..types import Shapes, Weights
 
-__all__ = ["as_shapes", "shape_space"]
+__all__ = ["as_shapes", "shape_space", "landmark_shapes"]
 
 
 def _points(shape, name: str) -> np.ndarray:
@@ -54,6 +58,12 @@ def as_shapes(shapes: Shapes, weights: Weights = None,
     items = list(shapes)
     if len(items) == 0:
         raise InvalidInputError(f"`{name}` is empty")
+    if any(is_landmark_file(i) for i in items):
+        coords, _ = landmark_shapes(items)
+        if isinstance(weights, str) and weights != "uniform":
+            raise InvalidInputError(f"`weights={weights!r}` needs meshes (faces); landmark "
+                                    "files hold points")
+        return coords, None if isinstance(weights, str) else weights
     if any(is_mesh_like(i) for i in items):
         vertices, faces = load_keyframes(items)
         return np.stack(vertices), vertex_weights(vertices, faces,
@@ -74,6 +84,36 @@ def as_shapes(shapes: Shapes, weights: Weights = None,
                 f"`weights={weights!r}` needs meshes (faces); these shapes are point arrays")
         weights = None
     return np.stack(xs), weights
+
+
+def landmark_shapes(paths) -> tuple[np.ndarray, list[str]]:
+    """The configurations of one or more landmark files, concatenated, and a label for each
+    (``file:id``).
+
+    Parameters
+    ----------
+    paths : sequence of paths
+        TPS, NTS, CSV or TSV files (:func:`~morph.mesh.landmarks.load_landmarks`) with the same
+        number of landmarks and dimension.
+
+    Returns
+    -------
+    coords : ndarray, shape (n, k, d)
+    labels : list of str
+    """
+    paths = list(paths)
+    if not all(is_landmark_file(p) for p in paths):
+        bad = next(p for p in paths if not is_landmark_file(p))
+        raise InvalidInputError(f"{bad}: landmark files and meshes cannot be mixed")
+    sets = [load_landmarks(p) for p in paths]
+    for p, lm in zip(paths[1:], sets[1:], strict=True):
+        if lm.coords.shape[1:] != sets[0].coords.shape[1:]:
+            raise InvalidInputError(
+                f"{Path(p).name}: {lm.coords.shape[1]} landmarks in {lm.dim}-D, expected "
+                f"{sets[0].coords.shape[1]} in {sets[0].dim}-D as in {Path(paths[0]).name}")
+    labels = [f"{Path(p).name}:{i}" if len(paths) > 1 else i
+              for p, lm in zip(paths, sets, strict=True) for i in lm.ids]
+    return np.concatenate([lm.coords for lm in sets]), labels
 
 
 def shape_space(xs: np.ndarray, weights) -> KendallShapes:

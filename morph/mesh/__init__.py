@@ -20,6 +20,14 @@ from .io import (
     write_mesh,
     write_sequence,
 )
+from .landmarks import (
+    LANDMARK_SUFFIXES,
+    Landmarks,
+    is_landmark_file,
+    load_landmarks,
+    write_landmarks_csv,
+    write_tps,
+)
 from .morph import POSES, SPACES, MeshMorph
 from .normals import VertexNormals
 from .targets import TARGET_KINDS, MorphTargets, morph_targets
@@ -32,4 +40,6 @@ __all__ = ["KeyframeMorph", "MeshMorph", "VertexBlend", "morph_between", "ALL_ME
            "example_keyframes", "EXAMPLE_SETS", "MESH_SUFFIXES", "vertex_areas", "vertex_weights",
            "VertexNormals", "MorphTargets", "morph_targets", "TARGET_KINDS", "export_animation",
            "AnimationExport", "ANIMATION_SUFFIXES", "write_gltf", "load_shape_keys", "write_usd",
-           "keyframe_texture", "TextureCoordinates", "keyframe_has_normals"]
+           "keyframe_texture", "TextureCoordinates", "keyframe_has_normals", "Landmarks",
+           "load_landmarks", "write_tps", "write_landmarks_csv", "LANDMARK_SUFFIXES",
+           "is_landmark_file"]

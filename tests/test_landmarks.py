@@ -1,0 +1,226 @@
+"""Landmark data (issue 13): TPS/NTS/CSV readers and writers, generalised Procrustes analysis
+against closed forms and its defining property, analysis on landmark files."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+from morph import (
+    KendallShapes,
+    distance_matrix,
+    frechet_mean,
+    load_landmarks,
+    procrustes,
+    tangent_pca,
+    write_landmarks_csv,
+    write_tps,
+)
+from morph.errors import InvalidInputError, KeyframeError
+
+TPS = """LM=4
+10 20
+30 20
+30 40
+10 45
+IMAGE=fish-a.jpg
+ID=a
+SCALE=0.5
+
+LM=4
+12 21
+33 19
+29 42
+11 44
+CURVES=1
+POINTS=0
+IMAGE=fish-b.jpg
+ID=b
+SCALE=0.5
+"""
+
+
+def test_tps_with_scale_ids_and_images(tmp_path):
+    p = tmp_path / "fish.tps"
+    p.write_text(TPS)
+    lm = load_landmarks(p)
+    assert lm.coords.shape == (2, 4, 2) and lm.dim == 2
+    assert lm.ids == ("a", "b") and lm.images == ("fish-a.jpg", "fish-b.jpg")
+    np.testing.assert_array_equal(lm.coords[0, 2], [15.0, 20.0])  # SCALE applied
+    np.testing.assert_array_equal(lm.coords[1, 0], [6.0, 10.5])
+
+
+def test_tps_3d_curves_and_missing(tmp_path):
+    p = tmp_path / "a.tps"
+    p.write_text("LM3=3\n1 2 3\n-4 5 6\n7 8 -9\nCURVES=1\nPOINTS=2\n1 1 1\n2 2 2\nID=s1\n"
+                 "LM3=3\n1 2 3\n4 5 6\n7 8 9\nCURVES=1\nPOINTS=2\n0 1 1\n2 0 2\nID=s2\n")
+    lm = load_landmarks(p)  # 3-D: negative coordinates are coordinates
+    assert lm.coords.shape == (2, 5, 3) and lm.n_curve_points == 2
+    with pytest.raises(KeyframeError, match="has curves"):
+        load_landmarks(p, curves="reject")
+    q = tmp_path / "missing.tps"
+    q.write_text("LM=3\n1 2\n3 4\n5 6\nID=ok\nLM=3\n1 2\n-1 -1\n5 6\nID=broken\n")
+    with pytest.raises(KeyframeError, match="specimen 'broken', landmark 2 is missing"):
+        load_landmarks(q)
+    assert load_landmarks(q, negative_missing=False).coords[1, 1, 0] == -1
+    r = tmp_path / "na.tps"
+    r.write_text("LM=3\n1 2\n3 NA\n5 6\n")
+    with pytest.raises(KeyframeError, match="specimen 1, landmark 2 is missing"):
+        load_landmarks(r)
+    s = tmp_path / "count.tps"
+    s.write_text("LM=3\n1 2\n3 4\n5 6\nLM=4\n1 2\n3 4\n5 6\n7 8\nID=x\n")
+    with pytest.raises(KeyframeError, match="specimen 'x' has 4 landmarks, expected 3"):
+        load_landmarks(s)
+
+
+def test_nts(tmp_path):
+    p = tmp_path / "a.nts"
+    p.write_text('" two triangles\n1 2L 6 0 DIM=2\nt1 t2\n0 0 1 0 0 1\n0 0 2 0 0 1.5\n')
+    lm = load_landmarks(p)
+    assert lm.ids == ("t1", "t2") and lm.coords.shape == (2, 3, 2)
+    np.testing.assert_array_equal(lm.coords[1, 2], [0, 1.5])
+    q = tmp_path / "m.nts"
+    q.write_text("1 2 6 1 -999 dim=2\n0 0 1 0 0 1\n0 0 -999 0 0 1\n")
+    with pytest.raises(KeyframeError, match="specimen '2', landmark 2 is missing"):
+        load_landmarks(q)
+    r = tmp_path / "m3.nts"
+    r.write_text("1 1 9 0 dim=3\n0 0 0 1 0 0 0 1 0\n")
+    assert load_landmarks(r).coords.shape == (1, 3, 3)
+
+
+def test_csv_wide_long_and_tsv(tmp_path):
+    p = tmp_path / "w.csv"
+    p.write_text("id,x1,y1,x2,y2,x3,y3\nA,0,0,1,0,0,1\nB,0,0,2,0,0,1\n")
+    lm = load_landmarks(p)
+    assert lm.ids == ("A", "B") and lm.coords.shape == (2, 3, 2)
+    q = tmp_path / "noheader.csv"
+    q.write_text("s1,0,0,0,1,0,0,0,1,0\n")  # 9 values: 3-D
+    assert load_landmarks(q).coords.shape == (1, 3, 3)
+    amb = tmp_path / "amb.csv"
+    amb.write_text("0,0,1,0,0,1\n")  # 6 values: 2-D or 3-D
+    with pytest.raises(KeyframeError, match="could be 2-D or 3-D"):
+        load_landmarks(amb)
+    assert load_landmarks(amb, dim=2).coords.shape == (1, 3, 2)
+    long = tmp_path / "long.tsv"
+    long.write_text("specimen\tlandmark\tx\ty\tz\n" + "".join(
+        f"s{s}\t{k}\t{s + k}\t{k * k}\t{s}\n" for s in (1, 2) for k in (1, 2, 3)))
+    lm = load_landmarks(long)
+    assert lm.ids == ("s1", "s2") and lm.coords.shape == (2, 3, 3)
+    np.testing.assert_array_equal(lm.coords[1, 2], [5, 9, 2])
+    na = tmp_path / "na.csv"
+    na.write_text("id,x1,y1,x2,y2,x3,y3\nA,0,0,1,NA,0,1\n")
+    with pytest.raises(KeyframeError, match="specimen 'A', landmark 2 is missing"):
+        load_landmarks(na)
+    gap = tmp_path / "gap.csv"
+    gap.write_text("specimen,landmark,x,y\na,1,0,0\na,2,1,0\na,3,0,1\nb,1,0,0\nb,3,1,1\n")
+    with pytest.raises(KeyframeError, match="specimen 'b', landmark 2 is missing"):
+        load_landmarks(gap)
+
+
+@pytest.mark.parametrize("suffix", [".tps", ".csv", ".tsv"])
+@pytest.mark.parametrize("dim", [2, 3])
+def test_writers_round_trip(tmp_path, suffix, dim):
+    rng = np.random.default_rng(dim)
+    coords = rng.normal(size=(4, 7, dim)) * 100
+    path = tmp_path / f"out{suffix}"
+    write = write_tps if suffix == ".tps" else write_landmarks_csv
+    write(path, coords, ids=["p", "q", "r", "s"])
+    lm = load_landmarks(path, negative_missing=False)
+    assert lm.ids == ("p", "q", "r", "s")
+    np.testing.assert_allclose(lm.coords, coords, rtol=1e-9)
+
+
+# -- GPA ----------------------------------------------------------------------------------------
+def _complex(z: np.ndarray) -> np.ndarray:
+    return z[..., 0] + 1j * z[..., 1]
+
+
+@pytest.mark.parametrize("k", [3, 5])
+def test_full_gpa_of_planar_shapes_is_the_complex_eigenvector(k):
+    """Full Procrustes mean in 2-D = dominant eigenvector of sum z z^* (Kent 1994): triangles
+    (k = 3) and pentagons."""
+    rng = np.random.default_rng(k)
+    base = rng.normal(size=(k, 2))
+    xs = [Rotation.from_rotvec([0, 0, a]).as_matrix()[:2, :2] @ (base + 0.3 * rng.normal(
+        size=(k, 2))).T * s for a, s in zip(rng.uniform(0, 6, 12), rng.uniform(0.5, 3, 12),
+                                          strict=True)]
+    xs = [x.T + rng.normal(size=2) for x in xs]
+    gpa = procrustes(xs, scaling="full")
+    space = KendallShapes(k, 2)
+    z = _complex(space.project(np.stack(xs)))
+    vals, vecs = np.linalg.eigh(z.T @ z.conj())  # sum_i z_i z_i^*
+    m = vecs[:, -1]
+    mean = np.c_[m.real, m.imag]
+    assert space.dist(gpa.consensus, mean) < 1e-9
+    assert gpa.converged
+
+
+def test_partial_gpa_defining_property_and_two_shapes():
+    """Each aligned configuration is its pre-shape turned optimally onto the consensus, the
+    consensus is the normalised mean of them; for two shapes it is the geodesic midpoint, the
+    Fréchet mean."""
+    rng = np.random.default_rng(1)
+    xs = rng.normal(size=(9, 8, 3))
+    gpa = procrustes(xs)
+    space = KendallShapes(8, 3)
+    z = space.project(xs)
+    for zi, ai, ri in zip(z, gpa.aligned, gpa.rotations, strict=True):
+        r, _ = space.kabsch(zi, gpa.consensus)
+        np.testing.assert_allclose(zi @ r, ai, atol=1e-10)
+        np.testing.assert_allclose(r, ri, atol=1e-10)
+    np.testing.assert_allclose(space.project(gpa.aligned.mean(axis=0)), gpa.consensus,
+                               atol=1e-10)
+    np.testing.assert_allclose(gpa.centroid_sizes, space.centroid_size(xs))
+    np.testing.assert_allclose(gpa.distances, space.dist(gpa.consensus, z), atol=1e-12)
+    # tangent coordinates: orthogonal to the consensus, and A = T + <A, M> M
+    inner = space.inner(gpa.consensus, gpa.tangent, gpa.consensus)
+    np.testing.assert_allclose(inner, 0, atol=1e-12)
+    two = procrustes(xs[:2])
+    mid = space.exp(z[0], 0.5 * space.log(z[0], z[1]))
+    assert space.dist(two.consensus, mid) < 1e-9
+    assert space.dist(two.consensus, frechet_mean(xs[:2]).mean) < 1e-9
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 10_000), st.sampled_from([2, 3]), st.floats(0.005, 0.08))
+def test_gpa_and_frechet_mean_agree_to_third_order(seed, dim, spread):
+    """Concentrated data: the GPA consensus (partial and full) is within O(ρ^3) of the Fréchet
+    mean (the criteria agree to second order); invariant under similarity of the inputs."""
+    rng = np.random.default_rng(seed)
+    base = rng.normal(size=(7, dim))
+    xs = base + spread * rng.normal(size=(10, 7, dim))
+    space = KendallShapes(7, dim)
+    mean = frechet_mean(xs).mean
+    for scaling in ("partial", "full"):
+        gpa = procrustes(xs, scaling=scaling)
+        rho = gpa.distances.max()
+        assert space.dist(gpa.consensus, mean) <= 0.5 * rho**3 + 1e-10
+    rot = (Rotation.random(random_state=seed).as_matrix() if dim == 3
+           else Rotation.from_rotvec([0, 0, 1.0]).as_matrix()[:2, :2])
+    moved = procrustes(xs @ rot.T * 3.0 + 1.0)
+    assert space.dist(moved.consensus, procrustes(xs).consensus) < 1e-9
+    np.testing.assert_allclose(moved.centroid_sizes, 3.0 * procrustes(xs).centroid_sizes)
+
+
+def test_analysis_accepts_landmark_files(tmp_path):
+    """distance_matrix, frechet_mean, tangent_pca and procrustes read TPS/CSV files (every
+    specimen of each), and the distances equal an independent Kendall distance (2-D: the
+    complex formula ρ = arccos |<z_1, z_2>|)."""
+    rng = np.random.default_rng(3)
+    coords = rng.uniform(10, 200, size=(5, 6, 2))  # positive: tpsDig reads negatives as missing
+    write_tps(tmp_path / "a.tps", coords[:3])
+    write_landmarks_csv(tmp_path / "b.csv", coords[3:])
+    files = [tmp_path / "a.tps", tmp_path / "b.csv"]
+    d = distance_matrix(files)
+    z = _complex(KendallShapes(6, 2).project(coords))
+    expected = np.arccos(np.clip(np.abs(z.conj() @ z.T), 0, 1))
+    np.testing.assert_allclose(d, expected, atol=1e-7)
+    assert frechet_mean(files).mean.shape == (6, 2)
+    assert tangent_pca(files).scores.shape[0] == 5
+    np.testing.assert_allclose(procrustes(files).centroid_sizes,
+                               KendallShapes(6, 2).centroid_size(coords))
+    with pytest.raises(InvalidInputError, match="nope.ply: landmark files and meshes cannot"):
+        distance_matrix([tmp_path / "a.tps", tmp_path / "nope.ply"])
