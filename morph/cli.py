@@ -21,7 +21,7 @@ from . import __version__
 from .errors import InvalidInputError, MorphError
 from .mesh import ALL_METHODS, BLENDS, MAX_FRAMES, POSES, SPACES, WEIGHTS
 from .mesh.targets import DEFAULT_TOLERANCE, TARGET_KINDS
-from .render import UP_AXES, Camera, RenderStyle
+from .render import PLOT_KINDS, UP_AXES, Camera, RenderStyle
 
 
 def _defaults(cls) -> argparse.Namespace:
@@ -92,6 +92,14 @@ def _size(text: str) -> tuple[int, int]:
     if not (16 <= w <= 8192 and 16 <= h <= 8192):
         raise argparse.ArgumentTypeError(f"width and height must be in 16..8192, got {text!r}")
     return w, h
+
+
+def _pair(text: str) -> tuple[int, int]:
+    try:
+        a, b = (int(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected two numbers I,J, got {text!r}") from None
+    return a, b
 
 
 def _times(text: str) -> list[float]:
@@ -235,6 +243,9 @@ def _add_look_options(p: argparse.ArgumentParser) -> None:
                    help="world axis pointing up")
     v.add_argument("--camera-position", type=_camera_position, metavar="EX,EY,EZ,FX,FY,FZ,UX,UY,UZ",
                    help="explicit camera (overrides azimuth/elevation/zoom)")
+    v.add_argument("--links", type=Path, metavar="FILE",
+                   help="landmark files: pairs of landmark numbers (from 1) to draw as lines, "
+                        "one pair per line")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
 
@@ -358,7 +369,59 @@ def _animate(args, keyframes=None) -> int:
 
 
 def cmd_animate(args) -> int:
+    if _landmark_inputs(args.keyframes):
+        return _animate_landmarks(args)
+    if args.links is not None:
+        raise MorphError("--links: only for landmark files (.tps, .nts, .csv, .tsv)")
     return _animate(args)
+
+
+def _landmark_camera(args, dim: int):
+    """The camera for landmarks: 2-D ones seen from above, unless the look options say
+    otherwise."""
+    camera, _ = _camera_and_style(args)
+    untouched = (args.azimuth, args.elevation, args.camera_position) == (
+        CAMERA.azimuth, CAMERA.elevation, None)
+    if dim == 2 and untouched:
+        return dataclasses.replace(camera, azimuth=90.0, elevation=0.0, up="y")
+    return camera
+
+
+def _animate_landmarks(args) -> int:
+    from .analysis import landmark_shapes
+    from .mesh import LandmarkMorph, load_links
+    from .render import open_writer, render_landmarks
+
+    if args.space != SPACES[0] or args.compare == "deformation":
+        raise MorphError("the deformation space needs meshes (faces); landmarks morph in "
+                         "Kendall shape space")
+    if args.shape_keys is not None:
+        raise MorphError("--shape-keys: needs a single glTF keyframe file (.glb, .gltf)")
+    configs, _ = landmark_shapes(args.keyframes)
+    n_frames = _n_frames(args, len(configs))
+    inputs = [*args.keyframes, *([args.links] if args.links else [])]
+    writer = open_writer(args.output, args.fps, inputs=inputs, force=args.force)
+    try:
+        options = {"times": args.times, "closed": args.closed}
+        morph = LandmarkMorph(configs, method=args.method, **options)
+        compare = None
+        if args.compare:
+            method = args.compare if args.compare in BLENDS else (
+                args.method if args.method not in BLENDS else "optimal")
+            compare = LandmarkMorph(configs, method=method, **options)
+        links = load_links(args.links, morph.n_landmarks) if args.links else None
+        _, style = _camera_and_style(args)
+        info = render_landmarks(morph, writer, links=links, n_frames=n_frames, fps=args.fps,
+                                compare=compare, camera=_landmark_camera(args, morph.dim),
+                                style=style, quiet=args.quiet, jobs=_jobs(args),
+                                scheduler=args.scheduler)
+    except BaseException:
+        writer.discard()
+        raise
+    if not args.quiet:
+        print(f"wrote {info.path} ({info.n_frames} frames, {info.size[0]}x{info.size[1]}, "
+              f"{len(configs)} configurations of {morph.n_landmarks} landmarks)")
+    return 0
 
 
 def cmd_export(args) -> int:
@@ -451,23 +514,52 @@ def _bytes(n: int) -> str:
     return f"{n} bytes"  # pragma: no cover
 
 
+def _landmark_inputs(paths) -> bool:
+    """Whether the command line names landmark files (all of them; mixing is an error)."""
+    from .mesh import is_landmark_file
+
+    kinds = {is_landmark_file(p) for p in paths}
+    if kinds == {True, False}:
+        bad = next(p for p in paths if not is_landmark_file(p))
+        raise MorphError(f"{bad}: landmark files (.tps, .nts, .csv, .tsv) and meshes cannot be "
+                         "mixed")
+    return kinds == {True}
+
+
 def cmd_info(args) -> int:
-    from .analysis import distance_matrix, frechet_mean
+    from .analysis import distance_matrix, frechet_mean, landmark_shapes
+    from .manifolds import KendallShapes
     from .mesh import load_keyframes, vertex_weights
 
-    items, faces, names = _keyframe_inputs(args.keyframes, args.shape_keys)
-    vertices, faces = load_keyframes(items, faces)
-    print(f"{len(vertices)} keyframes, {len(vertices[0])} vertices, {len(faces)} faces each; "
-          "connectivity shared (same vertex count, identical faces)")
-    w = vertex_weights(vertices, faces, args.weights)
+    landmarks = _landmark_inputs(args.keyframes)
+    if landmarks:
+        if args.weights != "area" or args.shape_keys:
+            raise MorphError("--weights and --shape-keys are for meshes; landmarks are "
+                             "weighted uniformly")
+        configs, names = landmark_shapes(args.keyframes)
+        vertices, faces, w, weighting = list(configs), None, None, "uniform"
+    else:
+        items, faces, names = _keyframe_inputs(args.keyframes, args.shape_keys)
+        vertices, faces = load_keyframes(items, faces)
+        w, weighting = vertex_weights(vertices, faces, args.weights), args.weights
     d = distance_matrix(vertices, weights=w)
     mean = frechet_mean(vertices, weights=w)
-    from .manifolds import KendallShapes
-
-    space = KendallShapes(len(vertices[0]), weights=w)
-    to_mean = space.dist(mean.mean, space.project(np.stack(vertices)))
+    k, dim = vertices[0].shape
+    space = KendallShapes(k, dim, weights=w)
+    stack = np.stack(vertices)
+    to_mean = space.dist(mean.mean, space.project(stack))
+    sizes = space.centroid_size(stack - space.centroid(stack)[:, None, :])
+    spread = None if landmarks else edge_length_spread(vertices, faces)
+    if args.json or args.csv:
+        return _info_table(args, names, d, to_mean, sizes, mean, spread, landmarks, k, dim,
+                           faces, weighting)
+    if landmarks:
+        print(f"{len(vertices)} specimens, {k} landmarks in {dim}-D")
+    else:
+        print(f"{len(vertices)} keyframes, {k} vertices, {len(faces)} faces each; "
+              "connectivity shared (same vertex count, identical faces)")
     width = max(len(n) for n in names)
-    print(f"\nRiemannian shape distances (radians, {args.weights} weights):")
+    print(f"\nRiemannian shape distances (radians, {weighting} weights):")
     print(" " * (width + 1) + " ".join(f"{i:>7d}" for i in range(len(names))) + "    to mean")
     for i, (name, row) in enumerate(zip(names, d, strict=True)):
         print(f"{name:>{width}s} " + " ".join(f"{v:7.4f}" for v in row)
@@ -475,10 +567,36 @@ def cmd_info(args) -> int:
     state = "converged" if mean.converged else "NOT converged"
     print(f"\nFrechet mean: {state} in {mean.n_iter} iterations, "
           f"variance {mean.variance:.4g} rad^2")
-    spread = edge_length_spread(vertices, faces)
-    print("\nEdge lengths against the first keyframe (mean |l/l0 - 1|): "
-          + " ".join(f"{100 * x:.1f}%" for x in spread))
-    print(f"Suggested space: {suggest_space(spread, d)}")
+    if spread is not None:
+        print("\nEdge lengths against the first keyframe (mean |l/l0 - 1|): "
+              + " ".join(f"{100 * x:.1f}%" for x in spread))
+        print(f"Suggested space: {suggest_space(spread, d)}")
+    return 0
+
+
+def _info_table(args, names, d, to_mean, sizes, mean, spread, landmarks, k, dim, faces,
+                weighting) -> int:
+    """``info --json`` (everything, one object) or ``--csv`` (one row per shape)."""
+    import csv
+    import json
+
+    if args.json:
+        doc = {"shapes": list(names), "kind": "landmarks" if landmarks else "meshes",
+               "points": k, "dimension": dim, "faces": None if faces is None else len(faces),
+               "weights": weighting, "distances": np.round(d, 12).tolist(),
+               "distance_to_mean": np.round(to_mean, 12).tolist(),
+               "centroid_size": sizes.tolist(),
+               "frechet_mean": {"converged": bool(mean.converged), "iterations": mean.n_iter,
+                                "variance": mean.variance}}
+        if spread is not None:
+            doc["edge_length_spread"] = spread.tolist()
+            doc["suggested_space"] = suggest_space(spread, d).split(" ")[0]
+        print(json.dumps(doc, indent=2))
+        return 0
+    w = csv.writer(sys.stdout, lineterminator="\n")
+    w.writerow(["shape", *names, "distance_to_mean", "centroid_size"])
+    for name, row, dm, size in zip(names, d, to_mean, sizes, strict=True):
+        w.writerow([name, *(f"{v:.12g}" for v in row), f"{dm:.12g}", f"{size:.12g}"])
     return 0
 
 
@@ -512,27 +630,47 @@ def cmd_modes(args) -> int:
     from .render import frame_bounds, open_writer, render_frames
 
     _n_frames(args, 2)  # the size and frame-count bounds of animate
-    writer = open_writer(args.output, args.fps, inputs=args.keyframes, force=args.force)
+    landmarks = _landmark_inputs(args.keyframes)
+    if not landmarks and args.links is not None:
+        raise MorphError("--links: only for landmark files (.tps, .nts, .csv, .tsv)")
+    inputs = [*args.keyframes, *([args.links] if args.links else [])]
+    writer = open_writer(args.output, args.fps, inputs=inputs, force=args.force)
     try:
-        items, faces, _ = _keyframe_inputs(args.keyframes, args.shape_keys)
-        vertices, faces = load_keyframes(items, faces)
+        if landmarks:
+            from .analysis import landmark_shapes
+            from .mesh import load_links
+
+            configs, _ = landmark_shapes(args.keyframes)
+            vertices, w = list(configs), None
+            faces = (load_links(args.links, configs.shape[1]) if args.links
+                     else np.empty((0, 2), np.int64))
+        else:
+            items, faces, _ = _keyframe_inputs(args.keyframes, args.shape_keys)
+            vertices, faces = load_keyframes(items, faces)
+            w = vertex_weights(vertices, faces, args.weights)
         if len(vertices) < 3:
             raise MorphError(f"modes of variation need at least 3 shapes, got {len(vertices)}")
-        w = vertex_weights(vertices, faces, args.weights)
         pca = tangent_pca(vertices, weights=w)
         n_modes = min(args.modes, len(pca.components))
         amplitude = args.sigma * np.sin(2 * np.pi * np.arange(args.frames) / args.frames)
+        dim = vertices[0].shape[1]
 
         def mode_frames():  # lazily, 16 frames at a time: memory does not grow with --frames
             for start in range(0, args.frames, 16):
                 chunk = [pca.mode_shape(i, amplitude[start : start + 16])
                          for i in range(n_modes)]
+                if dim == 2:  # landmarks in the z = 0 plane
+                    chunk = [np.concatenate([c, np.zeros(c.shape[:-1] + (1,))], axis=-1)
+                             for c in chunk]
                 yield from zip(*chunk, strict=True)
 
-        bounds = frame_bounds((x for frame in mode_frames() for x in frame), np.unique(faces))
+        used = None if landmarks else np.unique(faces)
+        bounds = frame_bounds((x for frame in mode_frames() for x in frame), used)
         labels = tuple(f"mode {i + 1} ({100 * pca.explained_variance_ratio[i]:.1f}%)"
                        for i in range(n_modes))
         camera, style = _camera_and_style(args, labels)
+        if landmarks:
+            camera = _landmark_camera(args, dim)
         info = render_frames(mode_frames(), faces, writer, n_frames=args.frames, bounds=bounds,
                              fps=args.fps, camera=camera, style=style, quiet=args.quiet,
                              jobs=_jobs(args), scheduler=args.scheduler)
@@ -543,6 +681,56 @@ def cmd_modes(args) -> int:
         print(f"wrote {info.path} ({n_modes} modes, {info.n_frames} frames, +-{args.sigma:g} "
               f"standard deviations)")
     return 0
+
+
+def cmd_plot(args) -> int:
+    from .analysis import landmark_shapes
+    from .mesh import LandmarkMorph, MeshMorph, load_keyframes, load_links, vertex_weights
+    from .output import AtomicFile
+    from .render import plot_distances, plot_mds, plot_modes, plot_pca, plot_scree, save_figure
+    from .render.plots import FIGURE_SUFFIXES
+
+    if args.output.suffix.lower() not in FIGURE_SUFFIXES:
+        raise MorphError(f"{args.output}: a figure must end in {', '.join(FIGURE_SUFFIXES)}")
+    inputs = [*args.shapes, *([args.links] if args.links else [])]
+    AtomicFile(args.output, inputs=inputs).discard()  # checked before any work
+    faces = links = None
+    if _landmark_inputs(args.shapes):
+        configs, names = landmark_shapes(args.shapes)
+        shapes, w = list(configs), None
+        if args.links:
+            links = load_links(args.links, configs.shape[1])
+    else:
+        if args.links:
+            raise MorphError("--links: only for landmark files (.tps, .nts, .csv, .tsv)")
+        items, faces, names = _keyframe_inputs(args.shapes, args.shape_keys)
+        shapes, faces = load_keyframes(items, faces)
+        w = vertex_weights(shapes, faces, args.weights)
+    if args.kind in ("pca", "scree", "modes") and len(shapes) < 3:
+        raise MorphError(f"{args.kind} needs at least 3 shapes, got {len(shapes)}")
+    if args.kind == "distances":
+        fig = plot_distances(shapes, labels=names, weights=w)
+    elif args.kind == "mds":
+        fig = plot_mds(shapes, labels=names, weights=w)
+    elif args.kind == "scree":
+        fig = plot_scree(shapes, weights=w)
+    elif args.kind == "modes":
+        fig = plot_modes(shapes, n_modes=args.modes, weights=w, faces=faces, links=links)
+    else:
+        curve = None
+        if args.curve:
+            morph = (LandmarkMorph(np.stack(shapes)) if faces is None
+                     else MeshMorph(shapes, faces, weights=w, pose="fixed"))
+            curve = morph.frames(morph.sample_times(CURVE_SAMPLES))
+        fig = plot_pca(shapes, components=args.components, labels=names, weights=w,
+                       curve=curve)
+    path = save_figure(fig, args.output, inputs=inputs)
+    print(f"wrote {path} ({args.kind}, {len(shapes)} shapes)")
+    return 0
+
+
+#: Samples of the morph curve drawn by ``plot pca --curve``.
+CURVE_SAMPLES = 200
 
 
 def cmd_demo(args) -> int:
@@ -558,7 +746,7 @@ def cmd_demo(args) -> int:
         pose="interpolate", weights="area", fps=20.0, duration=None, frames=args.frames,
         size=args.size, compare="linear", background="white", color="#d8a47f", flat=False,
         edges=False, azimuth=30.0, elevation=35.0, zoom=1.1, up="y", camera_position=None,
-        quiet=args.quiet, force=False, jobs=None, scheduler=None)
+        links=None, quiet=args.quiet, force=False, jobs=None, scheduler=None)
     return _animate(ns, keyframes)
 
 
@@ -582,6 +770,10 @@ EXAMPLES = {
   morph export meshes/limb/limb-*.ply -o limb.usdc --fps 30
   morph export meshes/tube/tube-*.ply -o tube-frames --frames 30
   morph export a.obj b.obj -o out --format obj --method geodesic""",
+    "plot": """examples:
+  morph plot distances meshes/tube/tube-*.ply -o distances.png
+  morph plot pca specimens.tps -o pca.svg --curve
+  morph plot modes specimens.tps -o modes.pdf --links links.txt""",
     "info": """examples:
   morph info meshes/tube/tube-*.ply""",
     "modes": """examples:
@@ -646,9 +838,17 @@ def build_parser() -> argparse.ArgumentParser:
     _add_morph_options(p)
 
     p = add("info", cmd_info, "vertex/face counts, connectivity check, pairwise shape distances")
-    p.add_argument("keyframes", nargs="+", type=Path, metavar="KEYFRAME")
+    p.add_argument("keyframes", nargs="+", type=Path, metavar="KEYFRAME",
+                   help="meshes sharing connectivity, or landmark files (.tps, .nts, .csv, "
+                        ".tsv: every specimen)")
     _add_weights_option(p)
     _add_shape_keys_option(p)
+    table = p.add_mutually_exclusive_group()
+    table.add_argument("--json", action="store_true",
+                       help="print everything as one JSON object (for scripts, R, pandas)")
+    table.add_argument("--csv", action="store_true",
+                       help="print a CSV table: the distance matrix, the distance to the mean "
+                            "and the centroid size of each shape")
 
     p = add("modes", cmd_modes, "animate the first modes of variation of a shape set (tangent PCA)")
     p.add_argument("keyframes", nargs="+", type=Path, metavar="SHAPE",
@@ -665,6 +865,24 @@ def build_parser() -> argparse.ArgumentParser:
     _add_shape_keys_option(g)
     _add_look_options(p)
     _add_parallel_options(p)
+
+    p = add("plot", cmd_plot, "pictures of a shape set: distance heatmap, MDS, PCA scores, "
+                              "scree plot, modes of variation")
+    p.add_argument("kind", choices=PLOT_KINDS, help="what to draw")
+    p.add_argument("shapes", nargs="+", type=Path, metavar="SHAPE",
+                   help="meshes sharing connectivity, or landmark files (every specimen)")
+    p.add_argument("-o", "--output", required=True, type=Path, metavar="OUT",
+                   help="the figure: .png, .svg or .pdf")
+    p.add_argument("--components", type=_pair, default=(1, 2), metavar="I,J",
+                   help="pca: the two components to plot, from 1")
+    p.add_argument("--curve", action="store_true",
+                   help="pca: draw the C1 morph through the shapes, in their order")
+    p.add_argument("--modes", type=_positive(int, 16), default=3,
+                   help="modes: how many rows (at most n - 1 for n shapes)")
+    p.add_argument("--links", type=Path, metavar="FILE",
+                   help="landmarks: pairs of landmark numbers (from 1) to draw as lines")
+    _add_weights_option(p)
+    _add_shape_keys_option(p)
 
     p = add("demo", cmd_demo, "morph the bundled starfish keyframes next to a linear blend")
     p.add_argument("-o", "--output", type=Path, metavar="OUT",

@@ -229,6 +229,23 @@ def test_existing_animation_file_is_replaced_only_on_success(sandbox, capsys, na
     assert out.read_bytes() != b"old" and not temporaries(root)
 
 
+@pytest.mark.parametrize("name", ["a.png", "a.svg", "a.pdf"])
+def test_existing_figure_is_replaced_only_on_success(sandbox, capsys, name):
+    root, work, keys = sandbox
+    out = root / name
+    out.write_bytes(b"old")
+    bad = work / "bad.ply"
+    bad.write_bytes(b"ply\nformat nonsense\n")
+    assert_refused(capsys, root, ["plot", "distances", keys[0], bad, "-o", out], "bad.ply")
+    assert_refused(capsys, root, ["plot", "distances", *keys, "-o", root / "nope" / name],
+                   "does not exist")
+    tps = work / "s.tps"
+    tps.write_text("LM=3\n1 2\n3 4\n5 7\nLM=3\n1 2\n3 5\n6 6\n")
+    assert_refused(capsys, root, ["plot", "mds", tps, "-o", tps], "must end in")
+    assert run(["plot", "distances", *keys, "-o", out]) == 0
+    assert out.read_bytes() != b"old" and not temporaries(root)
+
+
 def test_animation_file_equal_to_an_input_is_refused(sandbox, capsys):
     root, work, keys = sandbox
     glb = root / "keys.glb"

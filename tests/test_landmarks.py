@@ -224,3 +224,165 @@ def test_analysis_accepts_landmark_files(tmp_path):
                                KendallShapes(6, 2).centroid_size(coords))
     with pytest.raises(InvalidInputError, match="nope.ply: landmark files and meshes cannot"):
         distance_matrix([tmp_path / "a.tps", tmp_path / "nope.ply"])
+
+
+# -- landmark morphs ----------------------------------------------------------------------------
+def _specimens(n=5, k=8, dim=2, seed=0):
+    rng = np.random.default_rng(seed)
+    base = rng.uniform(20, 80, size=(k, dim))
+    out = []
+    for j in range(n):
+        x = base + rng.normal(0, 4, size=(k, dim))
+        if dim == 2:
+            a = 0.4 * j
+            x = x @ np.array([[np.cos(a), np.sin(a)], [-np.sin(a), np.cos(a)]])
+        out.append(x * (1 + 0.1 * j) + 200 + 10 * j)  # positive: tpsDig's convention
+    return np.stack(out)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_landmark_morph_interpolates_and_is_c1(dim):
+    from morph.mesh import LandmarkMorph
+
+    xs = _specimens(dim=dim)
+    m = LandmarkMorph(xs)
+    space = KendallShapes(8, dim)
+    # the data: every configuration's shape and size at its time
+    np.testing.assert_allclose(space.dist(space.project(m.frames(m.times)), space.project(xs)),
+                               0, atol=1e-7)
+    np.testing.assert_allclose(space.centroid_size(m.frames(m.times)),
+                               space.centroid_size(xs - xs.mean(axis=1, keepdims=True)),
+                               rtol=1e-10)
+    h = 1e-6
+    for t in m.times[1:-1]:  # one-sided velocities agree at the junctions
+        left = (m.frame(t) - m.frame(t - h)) / h
+        right = (m.frame(t + h) - m.frame(t)) / h
+        assert np.abs(left - right).max() < 1e-3 * np.abs(left).max()
+
+
+def test_3d_landmark_morph_equals_the_mesh_morph_of_the_points():
+    """An independent oracle: MeshMorph (full arrays, its own gauge and pose) of the same points
+    with uniform weights gives the same shapes along the curve."""
+    from morph import MeshMorph
+    from morph.mesh import LandmarkMorph
+
+    xs = _specimens(dim=3, k=10)
+    faces = np.array([[0, i, i + 1] for i in range(1, 9)])  # a fan over every point
+    mm = MeshMorph(list(xs), faces, weights="uniform", pose="fixed")
+    lm = LandmarkMorph(xs)
+    ts = np.linspace(0, 4, 23)
+    space = KendallShapes(10, 3)
+    np.testing.assert_allclose(
+        space.dist(space.project(lm.frames(ts)), space.project(mm.shapes(ts))), 0, atol=1e-8)
+
+
+def test_2d_shapes_keep_their_handedness():
+    """In 2-D a reflection is not a rotation: a configuration and its mirror image are far apart
+    in 2-D Kendall space (they would be equal in 3-D)."""
+    from morph.mesh import LandmarkMorph
+
+    x = _specimens(n=1, k=5)[0]
+    mirror = x * [-1, 1]
+    m = LandmarkMorph(np.stack([x, mirror]))
+    assert KendallShapes(5, 2).dist(*KendallShapes(5, 2).project(m.keyframes)) > 0.1
+
+
+def test_animate_and_modes_on_a_tps_file(tmp_path, capsys):
+    import imageio.v3 as iio
+
+    from morph.cli import main
+
+    tps = tmp_path / "s.tps"
+    write_tps(tps, _specimens())
+    links = tmp_path / "links.txt"
+    links.write_text("# outline\n" + "".join(f"{i} {i % 8 + 1}\n" for i in range(1, 9)))
+    out = tmp_path / "s.gif"
+    assert main(["animate", str(tps), "-o", str(out), "--frames", "12", "--size", "160x120",
+                 "--links", str(links), "--compare", "linear", "-q"]) == 0
+    frames = iio.imread(out, index=None)
+    assert frames.shape[:3] == (12, 120, 160)
+    assert np.ptp(frames[0].astype(int)) > 50  # something is drawn
+    assert not np.array_equal(frames[0], frames[6])  # and it moves
+    assert main(["modes", str(tps), "-o", str(tmp_path / "m.gif"), "--frames", "6",
+                 "--size", "160x120", "--links", str(links), "-q"]) == 0
+    bad = tmp_path / "bad.txt"
+    bad.write_text("1 99\n")
+    assert main(["animate", str(tps), "-o", str(tmp_path / "x.gif"), "--links", str(bad)]) == 2
+    assert "landmark 99 out of 1..8" in capsys.readouterr().err
+    assert not (tmp_path / "x.gif").exists()
+
+
+def test_info_json_and_csv(tmp_path, capsys):
+    import csv
+    import io
+    import json
+
+    from morph.cli import main
+
+    tps = tmp_path / "s.tps"
+    write_tps(tps, _specimens(), ids=list("abcde"))
+    assert main(["info", str(tps), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["shapes"] == list("abcde") and doc["kind"] == "landmarks"
+    np.testing.assert_allclose(doc["distances"], distance_matrix([tps]), atol=1e-11)
+    assert main(["info", str(tps), "--csv"]) == 0
+    rows = list(csv.reader(io.StringIO(capsys.readouterr().out)))
+    assert rows[0] == ["shape", *"abcde", "distance_to_mean", "centroid_size"]
+    np.testing.assert_allclose(np.array([r[1:6] for r in rows[1:]], float),
+                               distance_matrix([tps]), atol=1e-10)
+
+
+# -- plots --------------------------------------------------------------------------------------
+def test_classical_mds_recovers_planar_points():
+    from morph.render import classical_mds
+
+    rng = np.random.default_rng(0)
+    p = rng.normal(size=(7, 2))
+    d = np.linalg.norm(p[:, None] - p[None], axis=-1)
+    xy, lam = classical_mds(d)
+    np.testing.assert_allclose(np.linalg.norm(xy[:, None] - xy[None], axis=-1), d, atol=1e-10)
+    assert np.all(np.abs(lam[2:]) < 1e-10)
+
+
+@pytest.mark.parametrize("kind", ["distances", "mds", "pca", "scree", "modes"])
+def test_plots_are_written_and_not_blank(tmp_path, kind):
+    from PIL import Image
+
+    from morph.cli import main
+
+    tps = tmp_path / "s.tps"
+    write_tps(tps, _specimens(n=6))
+    out = tmp_path / f"{kind}.png"
+    extra = ["--curve"] if kind == "pca" else []
+    assert main(["plot", kind, str(tps), "-o", str(out), *extra]) == 0
+    img = np.asarray(Image.open(out).convert("L"), dtype=float)
+    assert img.shape[0] > 300 and img.std() > 5  # drawn on, not a blank page
+    assert (img < 100).mean() > 0.002  # dark ink: labels, points, lines
+
+
+def test_plot_vector_formats_mesh_modes_and_errors(tmp_path, capsys):
+    from morph.cli import main
+    from morph.mesh import example_keyframes
+
+    limb = [str(p) for p in example_keyframes("limb")]
+    for suffix in (".svg", ".pdf"):
+        out = tmp_path / f"d{suffix}"
+        assert main(["plot", "distances", *limb, "-o", str(out)]) == 0
+        head = out.read_bytes()[:5]
+        assert head == (b"%PDF-" if suffix == ".pdf" else b"<?xml")
+    assert main(["plot", "modes", *limb, "-o", str(tmp_path / "m.png"), "--modes", "2"]) == 0
+    capsys.readouterr()
+    assert main(["plot", "pca", *limb, "-o", str(tmp_path / "p.jpg")]) == 2
+    assert "must end in .png, .svg, .pdf" in capsys.readouterr().err
+    assert main(["plot", "pca", *limb[:2], "-o", str(tmp_path / "p.png")]) == 2
+    assert "at least 3 shapes" in capsys.readouterr().err
+    assert main(["plot", "pca", *limb, "-o", str(tmp_path / "p.png"), "--components",
+                 "1,5"]) == 2
+    assert "1..4" in capsys.readouterr().err  # 5 shapes: 4 components carry variance
+    assert not (tmp_path / "p.png").exists() and not (tmp_path / "p.jpg").exists()
+
+
+def test_tangent_pca_keeps_at_most_n_minus_1_modes():
+    rng = np.random.default_rng(0)
+    pca = tangent_pca(rng.normal(size=(4, 9, 3)))
+    assert len(pca.components) == 3

@@ -54,6 +54,13 @@ class TangentPCA:
     def std(self) -> np.ndarray:
         return np.sqrt(self.explained_variance)
 
+    def transform(self, x: np.ndarray) -> np.ndarray:
+        """Scores of configurations x (..., k, dim) along the modes: <Log_mean z, U_j>, with z
+        the pre-shape of x; shape (..., n_components). For the inputs, equal to ``scores``."""
+        x = np.asarray(x, dtype=float)
+        logs = self.space.log(self.mean, self.space.project(x))
+        return self.space.inner(self.mean, logs[..., None, :, :], self.components)
+
     def mode_shape(self, i: int, a: float | np.ndarray, world: bool = True) -> np.ndarray:
         """Shape(s) at Exp_mean(a σ_i U_i) along mode i (a in standard deviations).
 
@@ -98,6 +105,10 @@ def tangent_pca(shapes: Shapes, n_components: int | None = None, *, weights: Wei
     root = np.sqrt(m.weights)[:, None]
     u, sv, vt = np.linalg.svd((logs * root).reshape(n, k * d), full_matrices=False)
     rank = int(np.sum(sv > 1e-10 * max(sv[0], 1e-300)))
+    if mean is None:
+        # At the Fréchet mean the Logs sum to zero: n shapes span at most n - 1 directions
+        # (a further one would be the mean's convergence error, not variance).
+        rank = min(rank, n - 1)
     if n_components is None:
         n_components = max(rank, 1)
     if not 1 <= n_components <= n:

@@ -20,6 +20,7 @@ from .io import (
     write_mesh,
     write_sequence,
 )
+from .landmark_morph import LandmarkMorph, load_links
 from .landmarks import (
     LANDMARK_SUFFIXES,
     Landmarks,
@@ -28,7 +29,7 @@ from .landmarks import (
     write_landmarks_csv,
     write_tps,
 )
-from .morph import POSES, SPACES, MeshMorph
+from .morph import POSES, SPACES, MeshMorph, align_in_sequence
 from .normals import VertexNormals
 from .targets import TARGET_KINDS, MorphTargets, morph_targets
 from .usd import write_usd
@@ -42,4 +43,4 @@ __all__ = ["KeyframeMorph", "MeshMorph", "VertexBlend", "morph_between", "ALL_ME
            "AnimationExport", "ANIMATION_SUFFIXES", "write_gltf", "load_shape_keys", "write_usd",
            "keyframe_texture", "TextureCoordinates", "keyframe_has_normals", "Landmarks",
            "load_landmarks", "write_tps", "write_landmarks_csv", "LANDMARK_SUFFIXES",
-           "is_landmark_file"]
+           "is_landmark_file", "LandmarkMorph", "load_links", "align_in_sequence"]

@@ -70,7 +70,16 @@ class Landmarks:
 
 
 def is_landmark_file(item) -> bool:
-    """Whether ``item`` is a path to a landmark file (by its extension)."""
+    """Whether ``item`` is a path to a landmark file (by its extension).
+
+    Parameters
+    ----------
+    item : object
+
+    Returns
+    -------
+    bool
+    """
     return isinstance(item, str | os.PathLike) and Path(item).suffix.lower() in LANDMARK_SUFFIXES
 
 

@@ -40,7 +40,7 @@ from .deformation import DeformationField
 from .frames import KeyframeMorph, check_excursion
 from .segments import SegmentSpans
 
-__all__ = ["MeshMorph", "POSES", "SPACES"]
+__all__ = ["MeshMorph", "POSES", "SPACES", "align_in_sequence"]
 
 POSES = ("interpolate", "fixed")
 #: The shape spaces: Kendall's (global similarity removed) and the deformation space (per-face
@@ -51,11 +51,24 @@ SPACES = ("kendall", "deformation")
 MAX_EXCURSION = 10.0
 
 
-def _align_in_sequence(z: np.ndarray, full: KendallShapes):
-    """Turn each pre-shape onto the previous (aligned) one; return the aligned pre-shapes and
-    the rotations O_j with z_j = aligned_j @ O_j."""
+def align_in_sequence(z: np.ndarray, full: KendallShapes):
+    """Turn each pre-shape onto the previous (aligned) one.
+
+    Parameters
+    ----------
+    z : ndarray, shape (K, k, d)
+        Pre-shapes.
+    full : KendallShapes
+        Their space (its metric's weights).
+
+    Returns
+    -------
+    aligned : ndarray, shape (K, k, d)
+    rotations : ndarray, shape (K, d, d)
+        O_j with z_j = aligned_j @ O_j.
+    """
     aligned = [z[0]]
-    rotations = [np.eye(3)]
+    rotations = [np.eye(z.shape[-1])]
     for j in range(1, len(z)):
         r, _ = full.kabsch(z[j], aligned[-1])
         aligned.append(z[j] @ r)
@@ -140,7 +153,7 @@ class MeshMorph(KeyframeMorph):
         self.centroids = full.centroid(self.keyframes)
         centred = self.keyframes - self.centroids[:, None, :]
         self.sizes = full.centroid_size(centred)
-        aligned, self.orientations = _align_in_sequence(centred / self.sizes[:, None, None], full)
+        aligned, self.orientations = align_in_sequence(centred / self.sizes[:, None, None], full)
         self.aligned_preshapes = aligned
         if space == "deformation":
             self.deformation = DeformationField(

@@ -1,5 +1,17 @@
-"""Rendering: the scene and camera (:mod:`.scene`) and the streaming writers (:mod:`.writers`)."""
+"""Rendering: the scene and camera (:mod:`.scene`), the streaming writers (:mod:`.writers`) and
+the plots of a shape set (:mod:`.plots`)."""
 
+from .plots import (
+    FIGURE_SUFFIXES,
+    PLOT_KINDS,
+    classical_mds,
+    plot_distances,
+    plot_mds,
+    plot_modes,
+    plot_pca,
+    plot_scree,
+    save_figure,
+)
 from .scene import (
     UP_AXES,
     Camera,
@@ -8,6 +20,7 @@ from .scene import (
     check_color,
     frame_bounds,
     render_frames,
+    render_landmarks,
     render_morph,
     render_still,
 )
@@ -15,4 +28,6 @@ from .writers import GifWriter, Mp4Writer, PngWriter, open_writer, output_kind
 
 __all__ = ["UP_AXES", "Camera", "RenderStyle", "RenderInfo", "render_frames", "render_morph",
            "render_still", "frame_bounds", "check_color", "output_kind", "open_writer",
-           "GifWriter", "Mp4Writer", "PngWriter"]
+           "GifWriter", "Mp4Writer", "PngWriter", "render_landmarks", "plot_distances",
+           "plot_mds", "plot_pca", "plot_scree", "plot_modes", "save_figure", "classical_mds",
+           "PLOT_KINDS", "FIGURE_SUFFIXES"]

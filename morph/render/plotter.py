@@ -30,19 +30,24 @@ class Scene:
         self.plotter = pv.Plotter(off_screen=True, shape=(1, panels), window_size=(w, h),
                                   border=False)
         self.plotter.set_background(style.background)
-        cells = np.c_[np.full(len(faces), 3), faces].ravel()
-        self.normals = VertexNormals(faces, n_vertices)
-        self.smooth = style.smooth
+        # Faces (M, 3) make a surface; pairs (L, 2) are links between points (landmarks).
+        self.points_only = faces.ndim == 2 and faces.shape[1] == 2
+        cells = np.c_[np.full(len(faces), faces.shape[1]), faces].ravel()
+        self.smooth = style.smooth and not self.points_only
+        self.normals = VertexNormals(faces, n_vertices) if self.smooth else None
         self.meshes = []
         position = camera.resolve(bounds, aspect=(w / panels) / h)
         for i in range(panels):
             self.plotter.subplot(0, i)
-            mesh = pv.PolyData(np.zeros((n_vertices, 3)), cells)
-            actor = self.plotter.add_mesh(mesh, color=style.color, smooth_shading=False,
-                                          show_edges=style.edges, specular=0.3,
-                                          specular_power=20, reset_camera=False)
-            if style.smooth:
-                actor.prop.interpolation = "gouraud"
+            if self.points_only:
+                mesh = self._add_landmarks(n_vertices, cells, style, w / panels)
+            else:
+                mesh = pv.PolyData(np.zeros((n_vertices, 3)), cells)
+                actor = self.plotter.add_mesh(mesh, color=style.color, smooth_shading=False,
+                                              show_edges=style.edges, specular=0.3,
+                                              specular_power=20, reset_camera=False)
+                if style.smooth:
+                    actor.prop.interpolation = "gouraud"
             if i < len(style.labels):
                 font = int(np.clip(w / panels / 32, 6, 14))  # labels scale with the panel
                 self.plotter.add_text(style.labels[i], position="upper_edge", font_size=font,
@@ -57,6 +62,19 @@ class Scene:
                                                   dist + 1.5 * radius)
             self.meshes.append(mesh)
         self.camera_position = position
+
+    def _add_landmarks(self, n: int, cells: np.ndarray, style: RenderStyle, width: float):
+        """Points as shaded spheres and links as lines, sized with the panel."""
+        import pyvista as pv
+
+        mesh = pv.PolyData(np.zeros((n, 3)), lines=cells if len(cells) else None)
+        if len(cells):
+            self.plotter.add_mesh(mesh, color="#555555", line_width=max(1.0, width / 320),
+                                  reset_camera=False)
+        self.plotter.add_mesh(mesh, color=style.color, style="points",
+                              render_points_as_spheres=True, point_size=max(5.0, width / 45),
+                              reset_camera=False)
+        return mesh
 
     def render(self, points: Sequence[np.ndarray]) -> np.ndarray:
         for mesh, x in zip(self.meshes, points, strict=True):

@@ -19,14 +19,14 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..mesh import KeyframeMorph
+from ..mesh import BLENDS, KeyframeMorph, LandmarkMorph
 from ..output import AtomicFile
 from .parallel import SceneSpec, available_cores, render_parallel
 from .plotter import Scene
 from .writers import Mp4Writer, open_writer, output_kind
 
 __all__ = ["UP_AXES", "Camera", "RenderStyle", "RenderInfo", "render_frames", "render_morph",
-           "render_still", "frame_bounds", "check_color", "check_jobs"]
+           "render_still", "frame_bounds", "check_color", "check_jobs", "render_landmarks"]
 
 #: Frames of one render kept in memory so that they are evaluated once (bounds pass and
 #: render); beyond this they are evaluated twice, streamed.
@@ -439,6 +439,75 @@ def render_morph(
     except BaseException:
         writer.discard()
         raise
+
+
+def render_landmarks(
+    morph: LandmarkMorph,
+    out: str | os.PathLike,
+    *,
+    links: np.ndarray | None = None,
+    n_frames: int = 72,
+    fps: float = 24.0,
+    compare: LandmarkMorph | None = None,
+    camera: Camera | None = None,
+    style: RenderStyle | None = None,
+    quiet: bool = False,
+    force: bool = False,
+    inputs: Iterable = (),
+    jobs: int = 1,
+    scheduler: str | None = None,
+) -> RenderInfo:
+    """Render a :class:`~morph.mesh.landmark_morph.LandmarkMorph` as points (and ``links``,
+    pairs of landmark indices from 0, as lines), beside a ``compare`` morph if given. 2-D
+    configurations lie in the z = 0 plane and are seen from +z unless ``camera`` says otherwise.
+
+    Parameters
+    ----------
+    morph : LandmarkMorph
+    out : path or writer
+    links : ndarray of int, shape (L, 2), optional
+    n_frames : int, default: 72
+    fps : float, default: 24.0
+    compare : LandmarkMorph, optional
+    camera : Camera, optional
+    style : RenderStyle, optional
+    quiet, force : bool, default: False
+    inputs : iterable of paths, optional
+        Files never to overwrite.
+    jobs : int, default: 1
+    scheduler : str, optional
+
+    Returns
+    -------
+    RenderInfo
+    """
+    style = style or RenderStyle()
+    check_jobs(jobs)
+    writer = _open(out, fps, style, inputs, force)
+    try:
+        ts = morph.sample_times(n_frames)
+        morphs = [morph] + ([compare] if compare is not None else [])
+        stacks = []
+        for m in morphs:
+            x = m.frames(ts)
+            stacks.append(np.concatenate([x, np.zeros(x.shape[:2] + (3 - x.shape[2],))], axis=2))
+        if camera is None:
+            camera = Camera(azimuth=90.0, elevation=0.0, up="y") if morph.dim == 2 else Camera()
+        if compare is not None and not style.labels:
+            style = RenderStyle(**{**style.__dict__,
+                                   "labels": tuple(map(_landmark_label, morphs))})
+        links = np.empty((0, 2), np.int64) if links is None else np.asarray(links, np.int64)
+        return render_frames(zip(*stacks, strict=True), links, writer, n_frames=n_frames,
+                             bounds=frame_bounds(stacks), fps=fps, camera=camera, style=style,
+                             quiet=quiet, jobs=jobs, scheduler=scheduler)
+    except BaseException:
+        writer.discard()
+        raise
+
+
+def _landmark_label(morph: LandmarkMorph) -> str:
+    return (f"{morph.method} blend" if morph.method in BLENDS
+            else f"Kendall shape space ({morph.method})")
 
 
 def render_still(

@@ -1,0 +1,190 @@
+"""Morphs of landmark configurations (2-D or 3-D): the paper's own application, from files.
+
+The same construction as :class:`~morph.mesh.morph.MeshMorph` on k points in R^d, without faces
+or vertex weights (uniform, the classical Kendall metric): the configurations are centred,
+scaled to unit centroid size and aligned in sequence, the C1 curve runs through them in Kendall
+shape space (SO(d) quotient), each point is turned onto the reference curve (the Euclidean
+spline of the aligned configurations) to fix the gauge, and the centroid size follows a C1 curve
+of its logarithm. The frame is steady: the configurations are shown in the first one's
+orientation, centred at the origin. ``method="linear"`` or ``"vertex-spline"`` blends the
+aligned configurations instead (the baseline).
+
+Reference: P.-Y. Gousenbourger, C. Samir, P.-A. Absil, *Piecewise-Bézier C1 interpolation on
+Riemannian manifolds with application to 2D shape morphing*, ICPR 2014.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ..curves import METHODS, check_times, interpolate
+from ..errors import InvalidInputError, KeyframeError
+from ..manifolds import Euclidean, KendallShapes
+from ..types import ArrayLike
+from .blend import BLENDS
+from .frames import MAX_FRAMES
+from .io import as_float_array
+from .landmarks import Landmarks, load_landmarks
+from .morph import align_in_sequence
+
+__all__ = ["LandmarkMorph", "load_links"]
+
+
+class LandmarkMorph:
+    """A C1 morph through landmark configurations in Kendall shape space.
+
+    Parameters
+    ----------
+    configurations : Landmarks, path(s) of landmark files, or array_like (K, k, d)
+        K >= 2 configurations of k >= 3 landmarks in d = 2 or 3 dimensions, in order.
+    times : array_like, optional
+        As for :class:`~morph.MeshMorph`.
+    method : str, default: "optimal"
+        A curve method (``"optimal"``, ``"alpha"``, ``"geodesic"``) or a blend of the aligned
+        configurations (``"linear"``, ``"vertex-spline"``).
+    closed : bool, default: False
+
+    Attributes
+    ----------
+    keyframes : ndarray, shape (K, k, d)
+        The configurations as drawn: centred, aligned in sequence, at their centroid sizes.
+    ids : tuple of str
+    times : ndarray
+    """
+
+    def __init__(self, configurations, *, times: ArrayLike | None = None,
+                 method: str = "optimal", closed: bool = False):
+        ids = None
+        if isinstance(configurations, Landmarks):
+            xs, ids = configurations.coords, configurations.ids
+        elif isinstance(configurations, str | os.PathLike) or (
+                isinstance(configurations, Sequence) and configurations
+                and all(isinstance(c, str | os.PathLike) for c in configurations)):
+            paths = ([configurations] if isinstance(configurations, str | os.PathLike)
+                     else list(configurations))
+            sets = [load_landmarks(p) for p in paths]
+            if len({s.coords.shape[1:] for s in sets}) > 1:
+                raise KeyframeError("the landmark files differ in landmark count or dimension")
+            xs = np.concatenate([s.coords for s in sets])
+            ids = tuple(i for s in sets for i in s.ids)
+        else:
+            xs = as_float_array(configurations, "`configurations`")
+        if xs.ndim != 3 or xs.shape[2] not in (2, 3) or xs.shape[1] < 3:
+            raise InvalidInputError(f"landmark configurations must have shape (K, k >= 3, 2 or "
+                                    f"3), got {xs.shape}")
+        if len(xs) < 2:
+            raise KeyframeError(f"at least two configurations are needed, got {len(xs)}")
+        if not np.all(np.isfinite(xs)):
+            raise InvalidInputError("the configurations contain NaN or Inf")
+        if method not in METHODS + BLENDS:
+            raise InvalidInputError(f"`method` must be one of {', '.join(METHODS + BLENDS)}, "
+                                    f"got {method!r}")
+        self.method, self.closed = method, bool(closed)
+        self.ids = tuple(ids) if ids is not None else tuple(str(i + 1) for i in range(len(xs)))
+        k, d = xs.shape[1:]
+        self.space = KendallShapes(k, d)
+        self.times = check_times(times, len(xs), self.closed)
+        centred = xs - self.space.centroid(xs)[:, None, :]
+        sizes = self.space.centroid_size(centred)
+        if np.any(sizes <= 1e-12 * np.abs(xs).max()):
+            bad = int(np.argmin(sizes))
+            raise KeyframeError(f"configuration {self.ids[bad]!r}: all landmarks coincide")
+        aligned, _ = align_in_sequence(centred / sizes[:, None, None], self.space)
+        self.keyframes = aligned * sizes[:, None, None]
+        flat = Euclidean(k, d)
+        if method in BLENDS:
+            self._blend = interpolate(flat, self.keyframes, times=self.times, closed=self.closed,
+                                      method="geodesic" if method == "linear" else "optimal")
+        else:
+            self._blend = None
+            self._shape = interpolate(self.space, aligned, times=self.times, method=method,
+                                      closed=self.closed)
+            self._reference = interpolate(flat, aligned, times=self.times, closed=self.closed,
+                                          method="geodesic" if method == "geodesic"
+                                          else "optimal")
+            self._log_size = interpolate(Euclidean(1), np.log(sizes)[:, None],
+                                         times=self.times, method=method, closed=self.closed)
+
+    @property
+    def n_landmarks(self) -> int:
+        return self.keyframes.shape[1]
+
+    @property
+    def dim(self) -> int:
+        return self.keyframes.shape[2]
+
+    def sample_times(self, n_frames: int) -> np.ndarray:
+        """n_frames equally spaced times (a closed morph leaves out the repeated end)."""
+        if isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer) or not (
+                1 <= n_frames <= MAX_FRAMES):
+            raise InvalidInputError(f"the number of frames must be an integer in "
+                                    f"1..{MAX_FRAMES}, got {n_frames!r}")
+        return np.linspace(self.times[0], self.times[-1], int(n_frames),
+                           endpoint=not self.closed)
+
+    def frames(self, ts: ArrayLike) -> np.ndarray:
+        """Configurations at times ts, shape (F, k, d)."""
+        ts = np.atleast_1d(as_float_array(ts, "`ts`"))
+        if ts.ndim != 1:
+            raise InvalidInputError(f"`ts` must be 1-D, got shape {ts.shape}")
+        if self._blend is not None:
+            return self._blend(ts)
+        z = self._shape(ts)
+        r, _ = self.space.kabsch(z, self._reference(ts))
+        return (z @ r) * np.exp(self._log_size(ts))[:, :, None]
+
+    def frame(self, t: float) -> np.ndarray:
+        """The configuration at time t, shape (k, d)."""
+        return self.frames([float(t)])[0]
+
+    def iter_frames(self, ts: ArrayLike, chunk: int = 64) -> Iterator[np.ndarray]:
+        """Configurations one at a time, ``chunk`` computed at once."""
+        ts = np.atleast_1d(as_float_array(ts, "`ts`"))
+        for start in range(0, len(ts), chunk):
+            yield from self.frames(ts[start : start + chunk])
+
+    def __repr__(self) -> str:
+        k, n, d = self.keyframes.shape
+        return (f"LandmarkMorph({k} configurations, {n} landmarks in {d}-D, "
+                f"method={self.method!r}{', closed' if self.closed else ''})")
+
+
+def load_links(path: str | os.PathLike, n_landmarks: int) -> np.ndarray:
+    """Links to draw between landmarks, as in geomorph: one pair of landmark numbers (from 1)
+    per line, separated by spaces, commas or tabs; ``#`` starts a comment.
+
+    Parameters
+    ----------
+    path : path
+    n_landmarks : int
+
+    Returns
+    -------
+    ndarray of int, shape (L, 2)
+        From 0.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(errors="replace")
+    except OSError as exc:
+        raise KeyframeError(f"{path.name}: cannot be read ({exc.strerror})") from None
+    pairs = []
+    for n, line in enumerate(text.splitlines(), start=1):
+        line = line.split("#", 1)[0].replace(",", " ").strip()
+        if not line:
+            continue
+        parts = line.split()
+        try:
+            a, b = (int(p) for p in parts)
+        except ValueError:
+            raise KeyframeError(f"{path.name}: line {n}: expected two landmark numbers, got "
+                                f"{line!r}") from None
+        for v in (a, b):
+            if not 1 <= v <= n_landmarks:
+                raise KeyframeError(f"{path.name}: line {n}: landmark {v} out of 1..{n_landmarks}")
+        pairs.append((a - 1, b - 1))
+    return np.array(pairs, dtype=np.int64).reshape(-1, 2)
