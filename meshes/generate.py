@@ -13,6 +13,11 @@ deformation driven by a handful of handle vertices:
   at any phase, so benchmarks can compare morphs with the true in-betweens.
 
 All keyframes of a set share vertex order and faces. Files are binary PLY, y up.
+
+And one landmark set (2-D, TPS, as geometric morphometrics digitises photographs):
+
+- ``fish/``: 20 outline landmarks of a swimming fish in five photographs (``fish.tps``), with
+  the links of the outline (``fish-links.txt``).
 """
 
 from __future__ import annotations
@@ -195,14 +200,62 @@ def write(name: str, keys, faces) -> None:
     print(f"{name}: {len(keys)} keyframes, {len(keys[0])} vertices, {len(faces)} faces")
 
 
+def fish_landmarks():
+    """A 2-D landmark set, as digitised from photographs: 20 landmarks on the outline of a fish
+    that swims (its tail sweeps, the body flexes, the mouth opens), each specimen turned, scaled
+    and moved as a photograph would be; and the links of its outline."""
+    top = [(-3.0, 0.0), (-2.6, 0.45), (-1.8, 0.85), (-0.8, 1.05), (-0.2, 1.5), (0.3, 1.0),
+           (1.2, 0.75), (2.0, 0.35), (2.6, 0.25), (3.4, 1.0), (3.1, 0.0)]
+    bottom = [(3.4, -1.0), (2.6, -0.25), (2.0, -0.35), (1.0, -0.8), (0.2, -0.95), (-0.6, -1.0),
+              (-1.6, -0.85), (-2.5, -0.45), (-2.9, -0.1)]
+    base = np.array(top + bottom)
+    tail = [0.0, 0.55, -0.35, 0.75, 0.1]
+    flex = [0.0, 0.25, -0.15, 0.3, 0.05]
+    mouth = [0.0, 0.1, 0.2, 0.05, 0.15]
+    turn = [0.0, 0.35, -0.25, 0.6, 1.1]
+    scale = [100.0, 110.0, 95.0, 120.0, 105.0]
+    shift = [(450.0, 300.0), (470.0, 320.0), (430.0, 310.0), (480.0, 290.0), (460.0, 330.0)]
+    configs = []
+    for j in range(5):
+        x = base.copy()
+        x[:, 1] += flex[j] * (x[:, 0] / 3.0) ** 2  # the body bends
+        behind = x[:, 0] > 2.0  # the tail turns about its root
+        a = tail[j] * np.clip((x[behind, 0] - 2.0) / 1.4, 0, 1)
+        u, v = x[behind, 0] - 2.0, x[behind, 1]
+        x[behind] = np.c_[2.0 + u * np.cos(a) - v * np.sin(a), u * np.sin(a) + v * np.cos(a)]
+        x[[1, -1], 1] += np.array([1.0, -1.0]) * mouth[j]  # the jaws part
+        c, s = np.cos(turn[j]), np.sin(turn[j])
+        configs.append(scale[j] * x @ np.array([[c, s], [-s, c]]) + shift[j])
+    n = len(base)
+    links = [(i + 1, (i + 1) % n + 1) for i in range(n)]
+    return np.stack(configs), links
+
+
+def write_landmark_set(name: str, configs, links) -> None:
+    folder = HERE / name
+    folder.mkdir(exist_ok=True)
+    parts = []
+    for j, x in enumerate(configs, start=1):
+        parts.append(f"LM={len(x)}")
+        parts += [f"{a:.3f} {b:.3f}" for a, b in x]
+        parts.append(f"ID={name}-{j}")
+    (folder / f"{name}.tps").write_text("\n".join(parts) + "\n")
+    (folder / f"{name}-links.txt").write_text("".join(f"{a} {b}\n" for a, b in links))
+    print(f"{name}: {len(configs)} specimens of {configs.shape[1]} landmarks")
+
+
 SETS = {"tube": tube_keyframes, "starfish": starfish_keyframes, "limb": limb_keyframes}
+LANDMARK_SETS = {"fish": fish_landmarks}
 
 
 def main(names=None) -> None:
     import sys
 
-    for name in names or sys.argv[1:] or SETS:
-        write(name, *SETS[name]())
+    for name in names or sys.argv[1:] or [*SETS, *LANDMARK_SETS]:
+        if name in LANDMARK_SETS:
+            write_landmark_set(name, *LANDMARK_SETS[name]())
+        else:
+            write(name, *SETS[name]())
 
 
 if __name__ == "__main__":

@@ -427,6 +427,8 @@ def _animate_landmarks(args) -> int:
 def cmd_export(args) -> int:
     from .mesh.export import ANIMATION_SUFFIXES
 
+    if _landmark_inputs(args.keyframes):
+        return _export_landmarks(args)
     suffix = args.output.suffix.lower()
     if suffix in ANIMATION_SUFFIXES:
         return _export_animation(args)
@@ -439,6 +441,29 @@ def cmd_export(args) -> int:
             raise MorphError(f"--{option}: only for animation files "
                              f"({', '.join(ANIMATION_SUFFIXES)})")
     return _export_sequence(args)
+
+
+def _export_landmarks(args) -> int:
+    """The landmark morph's configurations as one landmark file (a specimen per frame)."""
+    from .analysis import landmark_shapes
+    from .mesh import LandmarkMorph, write_landmarks_csv, write_tps
+    from .output import AtomicFile
+
+    suffix = args.output.suffix.lower()
+    if suffix not in (".tps", ".csv", ".tsv"):
+        raise MorphError(f"{args.output}: landmark morphs are written as .tps, .csv or .tsv")
+    if args.space != SPACES[0] or args.targets is not None or args.tolerance is not None:
+        raise MorphError("--space, --targets and --tolerance are for meshes")
+    AtomicFile(args.output, inputs=args.keyframes).discard()  # checked before any work
+    configs, _ = landmark_shapes(args.keyframes)
+    morph = LandmarkMorph(configs, times=args.times, method=args.method, closed=args.closed)
+    n_frames = args.frames or max(2, round((args.duration or len(morph.times) - 1) * args.fps))
+    frames = morph.frames(morph.sample_times(n_frames))
+    write = write_tps if suffix == ".tps" else write_landmarks_csv
+    ids = [f"frame-{f:04d}" for f in range(len(frames))]
+    write(args.output, frames, ids, inputs=args.keyframes)
+    print(f"wrote {args.output} ({len(frames)} configurations of {morph.n_landmarks} landmarks)")
+    return 0
 
 
 def _export_sequence(args) -> int:

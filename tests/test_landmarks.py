@@ -386,3 +386,24 @@ def test_tangent_pca_keeps_at_most_n_minus_1_modes():
     rng = np.random.default_rng(0)
     pca = tangent_pca(rng.normal(size=(4, 9, 3)))
     assert len(pca.components) == 3
+
+
+def test_bundled_fish_morph_exports_and_reads_back(tmp_path, capsys):
+    """The bundled 2-D set (the paper's kind of example, from a file): the morph's
+    configurations written as TPS and CSV read back as the same frames."""
+    from morph import example_landmarks
+    from morph.cli import main
+    from morph.mesh import LandmarkMorph, load_links
+
+    tps, links = example_landmarks("fish")
+    lm = load_landmarks(tps)
+    assert lm.coords.shape == (5, 20, 2)
+    assert load_links(links, 20).shape == (20, 2)
+    m = LandmarkMorph(lm)
+    frames = m.frames(m.sample_times(15))
+    for suffix in (".tps", ".csv"):
+        out = tmp_path / f"f{suffix}"
+        assert main(["export", str(tps), "-o", str(out), "--frames", "15"]) == 0
+        np.testing.assert_allclose(load_landmarks(out).coords, frames, rtol=1e-9)
+    assert main(["export", str(tps), "-o", str(tmp_path / "f.glb")]) == 2
+    assert "written as .tps, .csv or .tsv" in capsys.readouterr().err

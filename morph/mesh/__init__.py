@@ -7,10 +7,12 @@ from .frames import MAX_FRAMES, WEIGHTS, KeyframeMorph
 from .gltf import load_shape_keys, write_gltf
 from .io import (
     EXAMPLE_SETS,
+    LANDMARK_SETS,
     MESH_SUFFIXES,
     TextureCoordinates,
     as_float_array,
     example_keyframes,
+    example_landmarks,
     is_mesh_like,
     keyframe_has_normals,
     keyframe_texture,
@@ -43,4 +45,5 @@ __all__ = ["KeyframeMorph", "MeshMorph", "VertexBlend", "morph_between", "ALL_ME
            "AnimationExport", "ANIMATION_SUFFIXES", "write_gltf", "load_shape_keys", "write_usd",
            "keyframe_texture", "TextureCoordinates", "keyframe_has_normals", "Landmarks",
            "load_landmarks", "write_tps", "write_landmarks_csv", "LANDMARK_SUFFIXES",
-           "is_landmark_file", "LandmarkMorph", "load_links", "align_in_sequence"]
+           "is_landmark_file", "example_landmarks", "LANDMARK_SETS", "LandmarkMorph",
+           "load_links", "align_in_sequence"]

@@ -6,7 +6,7 @@ scaled to unit centroid size and aligned in sequence, the C1 curve runs through 
 shape space (SO(d) quotient), each point is turned onto the reference curve (the Euclidean
 spline of the aligned configurations) to fix the gauge, and the centroid size follows a C1 curve
 of its logarithm. The frame is steady: the configurations are shown in the first one's
-orientation, centred at the origin. ``method="linear"`` or ``"vertex-spline"`` blends the
+orientation, centred at its centroid. ``method="linear"`` or ``"vertex-spline"`` blends the
 aligned configurations instead (the baseline).
 
 Reference: P.-Y. Gousenbourger, C. Samir, P.-A. Absil, *Piecewise-Bézier C1 interpolation on
@@ -51,7 +51,8 @@ class LandmarkMorph:
     Attributes
     ----------
     keyframes : ndarray, shape (K, k, d)
-        The configurations as drawn: centred, aligned in sequence, at their centroid sizes.
+        The configurations as drawn: aligned in sequence, at their centroid sizes, centred at
+        the first one's centroid ``origin``.
     ids : tuple of str
     times : ndarray
     """
@@ -94,7 +95,9 @@ class LandmarkMorph:
             bad = int(np.argmin(sizes))
             raise KeyframeError(f"configuration {self.ids[bad]!r}: all landmarks coincide")
         aligned, _ = align_in_sequence(centred / sizes[:, None, None], self.space)
-        self.keyframes = aligned * sizes[:, None, None]
+        # At the first configuration's centroid: digitised coordinates stay positive.
+        self.origin = self.space.centroid(xs[:1])[0]
+        self.keyframes = aligned * sizes[:, None, None] + self.origin
         flat = Euclidean(k, d)
         if method in BLENDS:
             self._blend = interpolate(flat, self.keyframes, times=self.times, closed=self.closed,
@@ -135,7 +138,7 @@ class LandmarkMorph:
             return self._blend(ts)
         z = self._shape(ts)
         r, _ = self.space.kabsch(z, self._reference(ts))
-        return (z @ r) * np.exp(self._log_size(ts))[:, :, None]
+        return (z @ r) * np.exp(self._log_size(ts))[:, :, None] + self.origin
 
     def frame(self, t: float) -> np.ndarray:
         """The configuration at time t, shape (k, d)."""
