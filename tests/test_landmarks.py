@@ -407,3 +407,19 @@ def test_bundled_fish_morph_exports_and_reads_back(tmp_path, capsys):
         np.testing.assert_allclose(load_landmarks(out).coords, frames, rtol=1e-9)
     assert main(["export", str(tps), "-o", str(tmp_path / "f.glb")]) == 2
     assert "written as .tps, .csv or .tsv" in capsys.readouterr().err
+
+
+def test_pair_functions_take_single_specimen_files(tmp_path):
+    from morph import align, shape_distance
+
+    c = _specimens()
+    write_tps(tmp_path / "one.tps", c[:1])
+    write_tps(tmp_path / "two.tps", c[1:2])
+    write_tps(tmp_path / "all.tps", c)
+    space = KendallShapes(8, 2)
+    assert shape_distance(tmp_path / "one.tps", tmp_path / "two.tps") == pytest.approx(
+        float(space.dist(*space.project(c[:2]))), abs=1e-9)
+    moved, _ = align(tmp_path / "one.tps", tmp_path / "two.tps")
+    assert moved.shape == (8, 2)
+    with pytest.raises(InvalidInputError, match="hold 6 specimens"):
+        shape_distance(tmp_path / "all.tps", tmp_path / "two.tps")

@@ -60,6 +60,10 @@ def as_shapes(shapes: Shapes, weights: Weights = None,
         raise InvalidInputError(f"`{name}` is empty")
     if any(is_landmark_file(i) for i in items):
         coords, _ = landmark_shapes(items)
+        if name == "(a, b)" and len(coords) != 2:
+            raise InvalidInputError(
+                f"`a` and `b` must be one configuration each; the landmark files hold "
+                f"{len(coords)} specimens (use distance_matrix for all pairs)")
         if isinstance(weights, str) and weights != "uniform":
             raise InvalidInputError(f"`weights={weights!r}` needs meshes (faces); landmark "
                                     "files hold points")
