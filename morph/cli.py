@@ -652,7 +652,8 @@ def suggest_space(spread: np.ndarray, distances: np.ndarray) -> str:
 def cmd_modes(args) -> int:
     from .analysis import tangent_pca
     from .mesh import load_keyframes, vertex_weights
-    from .render import frame_bounds, open_writer, render_frames
+    from .render import open_writer, render_frames
+    from .render.framing import fit_view
 
     _n_frames(args, 2)  # the size and frame-count bounds of animate
     landmarks = _landmark_inputs(args.keyframes)
@@ -690,12 +691,14 @@ def cmd_modes(args) -> int:
                 yield from zip(*chunk, strict=True)
 
         used = None if landmarks else np.unique(faces)
-        bounds = frame_bounds((x for frame in mode_frames() for x in frame), used)
         labels = tuple(f"mode {i + 1} ({100 * pca.explained_variance_ratio[i]:.1f}%)"
                        for i in range(n_modes))
         camera, style = _camera_and_style(args, labels)
         if landmarks:
             camera = _landmark_camera(args, dim)
+        w, h = style.size
+        camera, bounds = fit_view((x for frame in mode_frames() for x in frame), camera,
+                                  w / n_modes / h, used)
         info = render_frames(mode_frames(), faces, writer, n_frames=args.frames, bounds=bounds,
                              fps=args.fps, camera=camera, style=style, quiet=args.quiet,
                              jobs=_jobs(args), scheduler=args.scheduler)

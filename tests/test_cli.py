@@ -66,12 +66,14 @@ def test_first_frame_is_the_first_keyframe_and_camera_is_steady(tmp_path):
     assert info.n_frames == 6
     assert len(info.cameras) == 1 and len(info.cameras[0]) == 3  # one steady camera
     bounds = frame_bounds(morph.iter_frames(morph.sample_times(6)))
-    still = render_still(morph.keyframes[0], morph.faces, bounds=bounds, camera=camera,
-                         style=style)
+    still = render_still(morph.keyframes[0], morph.faces, bounds=bounds,
+                         camera=Camera(position=info.cameras[0]), style=style)
     first = iio.imread(tmp_path / "png" / "frame-0000.png")
     assert np.abs(first.astype(int) - still.astype(int)).max() <= 1
-    # and a GIF's first frame is the same picture up to its 255-colour palette
-    render_morph(morph, tmp_path / "a.gif", n_frames=3, camera=camera, style=style, quiet=True)
+    # and a GIF's first frame is the same picture up to its palette
+    gif = render_morph(morph, tmp_path / "a.gif", n_frames=6, camera=camera, style=style,
+                       quiet=True)
+    assert gif.cameras == info.cameras
     gif0 = iio.imread(tmp_path / "a.gif")[0]
     assert np.abs(gif0.astype(int) - still.astype(int)).mean() < 2.0
     # the picture is not empty: the mesh is in it

@@ -1,6 +1,7 @@
 """Rendering: the scene and camera (:mod:`.scene`), the streaming writers (:mod:`.writers`) and
 the plots of a shape set (:mod:`.plots`)."""
 
+from .framing import fit_view, view_axes
 from .plots import (
     FIGURE_SUFFIXES,
     PLOT_KINDS,
@@ -30,4 +31,4 @@ __all__ = ["UP_AXES", "Camera", "RenderStyle", "RenderInfo", "render_frames", "r
            "render_still", "frame_bounds", "check_color", "output_kind", "open_writer",
            "GifWriter", "Mp4Writer", "PngWriter", "render_landmarks", "plot_distances",
            "plot_mds", "plot_pca", "plot_scree", "plot_modes", "save_figure", "classical_mds",
-           "PLOT_KINDS", "FIGURE_SUFFIXES"]
+           "PLOT_KINDS", "FIGURE_SUFFIXES", "fit_view", "view_axes"]

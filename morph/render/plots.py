@@ -290,12 +290,13 @@ def _draw_points(axes, grid: np.ndarray, links) -> None:
 
 
 def _draw_meshes(axes, grid: np.ndarray, faces: np.ndarray, size: tuple[int, int]) -> None:
+    from .framing import Camera, fit_view
     from .plotter import Scene
-    from .scene import Camera, RenderStyle, frame_bounds
+    from .scene import RenderStyle
 
     flat = grid.reshape(-1, *grid.shape[2:])
-    bounds = frame_bounds(flat, np.unique(faces))
-    scene = Scene(faces, flat.shape[1], 1, bounds, Camera(), RenderStyle(size=size))
+    camera, bounds = fit_view(flat, Camera(), size[0] / size[1], np.unique(faces))
+    scene = Scene(faces, flat.shape[1], 1, bounds, camera, RenderStyle(size=size))
     try:
         for ax, x in zip(axes.ravel(), flat, strict=True):
             ax.imshow(scene.render([x]))

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..mesh import VertexNormals
+from .antialias import smooth_edges
 
 if TYPE_CHECKING:
     from .scene import Camera, RenderStyle
@@ -16,7 +17,27 @@ if TYPE_CHECKING:
 # Without a display VTK would first try X and warn; go straight to EGL (Mesa, on the CPU).
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
-__all__ = ["Scene"]
+__all__ = ["Scene", "label_color"]
+
+
+def label_color(background: str) -> str:
+    """Black text on a light background, white on a dark one (by relative luminance,
+    0.2126 R + 0.7152 G + 0.0722 B of the linearised sRGB colour, against 0.18).
+
+    Parameters
+    ----------
+    background : colour
+        A name or hex code pyvista understands.
+
+    Returns
+    -------
+    str
+    """
+    import pyvista as pv
+
+    c = np.asarray(pv.Color(background).float_rgb)
+    linear = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    return "black" if float(linear @ [0.2126, 0.7152, 0.0722]) > 0.18 else "white"
 
 
 class Scene:
@@ -29,6 +50,10 @@ class Scene:
         self.faces = faces
         self.plotter = pv.Plotter(off_screen=True, shape=(1, panels), window_size=(w, h),
                                   border=False)
+        # No multisampling: on software GL it more than doubles the cost of a frame; the
+        # edges are softened after the fact instead (morph.render.antialias).
+        self.plotter.ren_win.SetMultiSamples(0)
+        self.antialias = style.antialias
         self.plotter.set_background(style.background)
         # Faces (M, 3) make a surface; pairs (L, 2) are links between points (landmarks).
         self.points_only = faces.ndim == 2 and faces.shape[1] == 2
@@ -49,9 +74,7 @@ class Scene:
                 if style.smooth:
                     actor.prop.interpolation = "gouraud"
             if i < len(style.labels):
-                font = int(np.clip(w / panels / 32, 6, 14))  # labels scale with the panel
-                self.plotter.add_text(style.labels[i], position="upper_edge", font_size=font,
-                                      color="black" if style.background == "white" else "white")
+                self._add_label(style.labels[i], w / panels, h, style.background)
             self.plotter.camera_position = position
             # Near/far planes from the union bounds, once: VTK would otherwise keep the range it
             # computed for the empty mesh and clip the frames.
@@ -62,6 +85,29 @@ class Scene:
                                                   dist + 1.5 * radius)
             self.meshes.append(mesh)
         self.camera_position = position
+
+    def _add_label(self, text: str, width: float, height: float, background: str) -> None:
+        """A title at the top of the panel: the largest font (up to a 24th of the panel's
+        height, at least 6 points) whose measured width fits the panel with margins; black on
+        a light background, white on a dark one."""
+        from vtkmodules.vtkRenderingCore import vtkTextRenderer
+
+        actor = self.plotter.add_text(text, position=(width / 2, height), font_size=6,
+                                      color=label_color(background))
+        prop = actor.GetTextProperty()
+        prop.SetJustificationToCentered()
+        prop.SetVerticalJustificationToTop()
+        measure, box = vtkTextRenderer(), [0, 0, 0, 0]
+        dpi = self.plotter.ren_win.GetDPI()
+        size = int(max(6, min(48, height / 24)))
+        while size > 6:
+            prop.SetFontSize(size)
+            measure.GetBoundingBox(prop, text, box, dpi)
+            if box[1] - box[0] <= 0.94 * width:
+                break
+            size -= 1
+        prop.SetFontSize(size)
+        actor.SetPosition(width / 2, height - max(2.0, 0.3 * size))
 
     def _add_landmarks(self, n: int, cells: np.ndarray, style: RenderStyle, width: float):
         """Points as shaded spheres and links as lines, sized with the panel."""
@@ -83,7 +129,8 @@ class Scene:
                 mesh.point_data["Normals"] = self.normals(x)
                 mesh.point_data.active_normals_name = "Normals"
         self.plotter.render()
-        return self.plotter.screenshot(return_img=True)
+        img = self.plotter.screenshot(return_img=True)
+        return smooth_edges(img) if self.antialias else img
 
     def cameras(self) -> list:
         out = []

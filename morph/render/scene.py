@@ -21,6 +21,7 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..mesh import BLENDS, KeyframeMorph, LandmarkMorph
 from ..output import AtomicFile
+from .framing import UP_AXES, Camera, fit_view
 from .parallel import SceneSpec, available_cores, render_parallel
 from .plotter import Scene
 from .writers import Mp4Writer, open_writer, output_kind
@@ -32,83 +33,6 @@ __all__ = ["UP_AXES", "Camera", "RenderStyle", "RenderInfo", "render_frames", "r
 #: render); beyond this they are evaluated twice, streamed.
 FRAME_CACHE_BYTES = 256 * 2**20
 
-UP_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
-
-
-@dataclass(frozen=True)
-class Camera:
-    """A camera looking at the centre of a bounding box from azimuth/elevation (degrees).
-
-    ``up`` is the world axis that points up on screen; ``zoom`` > 1 moves closer. The distance is
-    chosen so that the bounding sphere fits the view whatever the direction. ``position``, if
-    given, overrides azimuth/elevation/zoom: a pyvista camera position
-    ``[(x, y, z) eye, (x, y, z) focal point, (x, y, z) view up]``.
-
-    Parameters
-    ----------
-    azimuth, elevation : float, default: 30, 25
-        Degrees, about and towards the up axis.
-    zoom : float, default: 1.0
-    up : {"x", "y", "z"}, default: "y"
-    position : three (x, y, z) triples, optional
-    view_angle : float, default: 30.0
-        Vertical view angle, degrees.
-    """
-
-    azimuth: float = 30.0
-    elevation: float = 25.0
-    zoom: float = 1.0
-    up: str = "y"
-    position: tuple | None = None
-    view_angle: float = 30.0
-
-    def __post_init__(self):
-        for name in ("azimuth", "elevation", "zoom", "view_angle"):
-            value = getattr(self, name)
-            if not isinstance(value, int | float) or not math.isfinite(value):
-                raise InvalidInputError(f"Camera: `{name}` must be a finite number, got {value!r}")
-        if self.zoom <= 0:
-            raise InvalidInputError(f"Camera: `zoom` must be positive, got {self.zoom}")
-        if not 0 < self.view_angle < 180:
-            raise InvalidInputError(f"Camera: `view_angle` must be in (0, 180), got "
-                                    f"{self.view_angle}")
-        if self.up not in UP_AXES:
-            raise InvalidInputError(f"Camera: `up` must be one of x, y, z, got {self.up!r}")
-        if self.position is not None:
-            try:
-                pos = np.asarray(self.position, dtype=float)
-            except (TypeError, ValueError):
-                pos = np.empty(0)
-            if pos.shape != (3, 3) or not np.all(np.isfinite(pos)):
-                raise InvalidInputError(
-                    "Camera: `position` must be three finite (x, y, z) triples: eye, focal "
-                    "point, view-up")
-            view = pos[1] - pos[0]
-            if np.linalg.norm(view) == 0:
-                raise InvalidInputError("Camera: the eye and the focal point coincide")
-            if np.linalg.norm(np.cross(view, pos[2])) <= 1e-9 * np.linalg.norm(view) * max(
-                    np.linalg.norm(pos[2]), 1e-300):
-                raise InvalidInputError(
-                    "Camera: the view-up vector is zero or parallel to the view direction")
-
-    def resolve(self, bounds: np.ndarray, aspect: float = 1.0) -> list[tuple]:
-        """The pyvista camera position (eye, focal point, view up) for these bounds."""
-        if self.position is not None:
-            return [tuple(map(float, p)) for p in self.position]
-        lo, hi = bounds[0], bounds[1]
-        centre = (lo + hi) / 2
-        radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-12)
-        up = np.array(UP_AXES[self.up])
-        # Two axes orthogonal to `up`: azimuth turns about `up`, elevation lifts towards it.
-        a = np.roll(up, 1)
-        b = np.cross(up, a)
-        az, el = np.deg2rad(self.azimuth), np.deg2rad(self.elevation)
-        direction = np.cos(el) * (np.cos(az) * b + np.sin(az) * a) + np.sin(el) * up
-        half = np.deg2rad(self.view_angle) / 2
-        # The vertical view angle is fixed; a narrow picture also needs the horizontal one.
-        half = min(half, np.arctan(np.tan(half) * aspect))
-        dist = radius / np.sin(half) / self.zoom
-        return [tuple(centre + dist * direction), tuple(centre), tuple(up)]
 
 
 @dataclass(frozen=True)
@@ -126,6 +50,8 @@ class RenderStyle:
     edges : bool, default: False
     labels : sequence of str, default: ()
         One title per panel.
+    antialias : bool, default: True
+        Soften the silhouettes (:func:`~morph.render.antialias.smooth_edges`).
     """
 
     size: tuple[int, int] = (640, 480)
@@ -134,6 +60,7 @@ class RenderStyle:
     smooth: bool = True
     edges: bool = False
     labels: Sequence[str] = field(default_factory=tuple)
+    antialias: bool = True
 
     def __post_init__(self):
         try:
@@ -421,14 +348,17 @@ def render_morph(
         used = np.unique(morph.faces)
         if used.size == morph.n_vertices:
             used = None  # every vertex is drawn: no gather per frame
+        w, h = style.size
+        aspect = w / len(morphs) / h
+        camera = camera or Camera()
         if len(ts) * len(morphs) * morph.n_vertices * 24 <= FRAME_CACHE_BYTES:
-            # Evaluated once: the bounds pass and the render share the frames.
+            # Evaluated once: the framing pass and the render share the frames.
             cached = [m.frames(ts) for m in morphs]
-            bounds = frame_bounds(cached, used)
+            camera, bounds = fit_view(cached, camera, aspect, used)
             frames = zip(*cached, strict=True)
         else:  # too many to keep: two passes, memory independent of the number of frames
-            bounds = frame_bounds((x for m in morphs for x in m.iter_frames(ts, chunk=32)),
-                                  used)
+            camera, bounds = fit_view(
+                (x for m in morphs for x in m.iter_frames(ts, chunk=32)), camera, aspect, used)
             frames = zip(*(m.iter_frames(ts, chunk=16) for m in morphs), strict=True)
         if compare is not None and not style.labels:
             style = RenderStyle(**{**style.__dict__,
@@ -497,8 +427,10 @@ def render_landmarks(
             style = RenderStyle(**{**style.__dict__,
                                    "labels": tuple(map(_landmark_label, morphs))})
         links = np.empty((0, 2), np.int64) if links is None else np.asarray(links, np.int64)
+        w, h = style.size
+        camera, bounds = fit_view(stacks, camera, w / len(morphs) / h)
         return render_frames(zip(*stacks, strict=True), links, writer, n_frames=n_frames,
-                             bounds=frame_bounds(stacks), fps=fps, camera=camera, style=style,
+                             bounds=bounds, fps=fps, camera=camera, style=style,
                              quiet=quiet, jobs=jobs, scheduler=scheduler)
     except BaseException:
         writer.discard()
@@ -537,7 +469,10 @@ def render_still(
     style = style or RenderStyle()
     vertices = np.asarray(vertices, dtype=float)
     faces = np.asarray(faces)
-    bounds = frame_bounds([vertices], np.unique(faces)) if bounds is None else np.asarray(bounds)
+    w, h = style.size
+    if bounds is None:
+        camera, bounds = fit_view([vertices], camera or Camera(), w / h, np.unique(faces))
+    bounds = np.asarray(bounds)
     scene = Scene(np.asarray(faces), len(vertices), 1, bounds, camera or Camera(), style)
     try:
         img = scene.render([vertices])[..., :3]
