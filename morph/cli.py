@@ -224,6 +224,11 @@ def _add_output_options(g) -> None:
     g.add_argument("--fps", type=_number(float, 0.1, 240.0), default=24.0,
                    help="frames per second")
     g.add_argument("--size", type=_size, default=STYLE.size, metavar="WxH", help="frame size")
+    g.add_argument("--colors", type=_number(int, 2, 256), default=255, metavar="N",
+                   help="GIF palette size (fewer: smaller files)")
+    g.add_argument("--crf", type=_number(int, 0, 51), default=15, metavar="Q",
+                   help="MP4 quality: x264's constant rate factor, 0 (lossless) .. 51 (lower: "
+                        "better and larger; +6 about halves the file)")
 
 
 def _add_look_options(p: argparse.ArgumentParser) -> None:
@@ -233,6 +238,10 @@ def _add_look_options(p: argparse.ArgumentParser) -> None:
     v.add_argument("--color", type=_color, default=STYLE.color, help="mesh colour")
     v.add_argument("--flat", action="store_true", help="flat shading (default: smooth)")
     v.add_argument("--edges", action="store_true", help="draw mesh edges")
+    v.add_argument("--floor", action="store_true",
+                   help="a floor under the lowest point along the up axis")
+    v.add_argument("--show-time", action="store_true",
+                   help="write each frame's time and number in a corner")
     v.add_argument("--azimuth", type=_number(float, -360, 360), default=CAMERA.azimuth,
                    help="camera azimuth, degrees")
     v.add_argument("--elevation", type=_number(float, -90, 90), default=CAMERA.elevation,
@@ -260,7 +269,12 @@ def _build_compare(args, morph):
     from .mesh import MeshMorph, VertexBlend
 
     if args.compare in BLENDS:
-        return VertexBlend(list(morph.keyframes), morph.faces, times=morph.times,
+        keyframes = morph.keyframes
+        if getattr(morph, "pose", None) == "fixed":
+            # The same convention on both sides: each keyframe turned and moved into the
+            # first one's orientation and position (its size kept), then blended.
+            keyframes = fixed_pose_keyframes(morph)
+        return VertexBlend(list(keyframes), morph.faces, times=morph.times,
                            method=args.compare, closed=morph.closed)
     method = args.method if args.method not in BLENDS else "optimal"
     return MeshMorph(list(morph.keyframes), morph.faces, times=morph.times, method=method,
@@ -283,6 +297,13 @@ def _keyframe_inputs(paths, shape_keys=None) -> tuple[list, np.ndarray | None, l
     if shape_keys is not None:
         raise MorphError("--shape-keys: needs a single glTF keyframe file (.glb, .gltf)")
     return paths, None, [Path(p).name for p in paths]
+
+
+def fixed_pose_keyframes(morph) -> np.ndarray:
+    """A MeshMorph's keyframes in the first one's position and orientation, each at its own
+    size: c_0 + s_j P_j O_0 (the frames of ``pose="fixed"`` at the keyframe times)."""
+    return (morph.centroids[0] + morph.sizes[:, None, None] * morph.aligned_preshapes
+            @ morph.orientations[0])
 
 
 def _build_morph(args, keyframes=None):
@@ -336,7 +357,9 @@ def _camera_and_style(args, labels: tuple[str, ...] = ()):
     camera = Camera(azimuth=args.azimuth, elevation=args.elevation, zoom=args.zoom, up=args.up,
                     position=args.camera_position)
     style = RenderStyle(size=args.size, background=args.background, color=args.color,
-                        smooth=not args.flat, edges=args.edges, labels=labels)
+                        smooth=not args.flat, edges=args.edges, labels=labels,
+                        floor=getattr(args, "floor", False),
+                        show_time=getattr(args, "show_time", False))
     return camera, style
 
 
@@ -351,7 +374,8 @@ def _animate(args, keyframes=None) -> int:
     n_frames = _n_frames(args, len(keyframes) if len(keyframes) > 1 else _n_keyframes(args))
     camera, style = _camera_and_style(args)
     # The output is checked (and its temporary file made) before anything expensive is built.
-    writer = open_writer(args.output, args.fps, inputs=keyframes, force=args.force)
+    writer = open_writer(args.output, args.fps, inputs=keyframes, force=args.force,
+                         colors=args.colors, crf=args.crf)
     try:
         morph = _build_morph(args, keyframes)
         compare = None
@@ -364,8 +388,19 @@ def _animate(args, keyframes=None) -> int:
         writer.discard()
         raise
     if not args.quiet:
-        print(f"wrote {info.path} ({info.n_frames} frames, {info.size[0]}x{info.size[1]})")
+        print(f"wrote {info.path} ({info.n_frames} frames, {info.size[0]}x{info.size[1]}"
+              f"{_output_size(info.path)})")
     return 0
+
+
+def _output_size(path: Path) -> str:
+    """", 1.2 MB" for a file (or a folder of frames)."""
+    try:
+        size = (path.stat().st_size if path.is_file()
+                else sum(p.stat().st_size for p in path.iterdir() if p.is_file()))
+    except OSError:
+        return ""
+    return f", {_bytes(size)}"
 
 
 def cmd_animate(args) -> int:
@@ -400,7 +435,8 @@ def _animate_landmarks(args) -> int:
     configs, _ = landmark_shapes(args.keyframes)
     n_frames = _n_frames(args, len(configs))
     inputs = [*args.keyframes, *([args.links] if args.links else [])]
-    writer = open_writer(args.output, args.fps, inputs=inputs, force=args.force)
+    writer = open_writer(args.output, args.fps, inputs=inputs, force=args.force,
+                         colors=args.colors, crf=args.crf)
     try:
         options = {"times": args.times, "closed": args.closed}
         morph = LandmarkMorph(configs, method=args.method, **options)
@@ -420,7 +456,8 @@ def _animate_landmarks(args) -> int:
         raise
     if not args.quiet:
         print(f"wrote {info.path} ({info.n_frames} frames, {info.size[0]}x{info.size[1]}, "
-              f"{len(configs)} configurations of {morph.n_landmarks} landmarks)")
+              f"{len(configs)} configurations of {morph.n_landmarks} landmarks"
+              f"{_output_size(info.path)})")
     return 0
 
 
@@ -575,9 +612,10 @@ def cmd_info(args) -> int:
     to_mean = space.dist(mean.mean, space.project(stack))
     sizes = space.centroid_size(stack - space.centroid(stack)[:, None, :])
     spread = None if landmarks else edge_length_spread(vertices, faces)
+    turns = consecutive_turns(space, stack)
     if args.json or args.csv:
         return _info_table(args, names, d, to_mean, sizes, mean, spread, landmarks, k, dim,
-                           faces, weighting)
+                           faces, weighting, turns)
     if landmarks:
         print(f"{len(vertices)} specimens, {k} landmarks in {dim}-D")
     else:
@@ -592,6 +630,12 @@ def cmd_info(args) -> int:
     state = "converged" if mean.converged else "NOT converged"
     print(f"\nFrechet mean: {state} in {mean.n_iter} iterations, "
           f"variance {mean.variance:.4g} rad^2")
+    print("\nTurn between consecutive keyframes (degrees): "
+          + " ".join(f"{t:.0f}" for t in turns))
+    for i in np.flatnonzero(turns > TURN_WARNING):
+        print(f"Warning: {names[i]} -> {names[i + 1]} turns by {turns[i]:.0f} degrees; the "
+              "morph turns the shorter way round, which may not be the way you expect (add a "
+              "keyframe in between to choose)")
     if spread is not None:
         print("\nEdge lengths against the first keyframe (mean |l/l0 - 1|): "
               + " ".join(f"{100 * x:.1f}%" for x in spread))
@@ -599,8 +643,23 @@ def cmd_info(args) -> int:
     return 0
 
 
+#: Consecutive keyframes turned by more than this many degrees get a warning from ``info``.
+TURN_WARNING = 150.0
+
+
+def consecutive_turns(space, stack: np.ndarray) -> np.ndarray:
+    """Angle (degrees) of the rotation that best turns each keyframe onto the next."""
+    from scipy.spatial.transform import Rotation
+
+    z = space.project(stack)
+    r, _ = space.kabsch(z[:-1], z[1:])
+    if r.shape[-1] == 2:
+        return np.degrees(np.abs(np.arctan2(r[:, 0, 1], r[:, 0, 0])))
+    return np.degrees(Rotation.from_matrix(r).magnitude())
+
+
 def _info_table(args, names, d, to_mean, sizes, mean, spread, landmarks, k, dim, faces,
-                weighting) -> int:
+                weighting, turns) -> int:
     """``info --json`` (everything, one object) or ``--csv`` (one row per shape)."""
     import csv
     import json
@@ -610,7 +669,7 @@ def _info_table(args, names, d, to_mean, sizes, mean, spread, landmarks, k, dim,
                "points": k, "dimension": dim, "faces": None if faces is None else len(faces),
                "weights": weighting, "distances": np.round(d, 12).tolist(),
                "distance_to_mean": np.round(to_mean, 12).tolist(),
-               "centroid_size": sizes.tolist(),
+               "centroid_size": sizes.tolist(), "turns_degrees": turns.tolist(),
                "frechet_mean": {"converged": bool(mean.converged), "iterations": mean.n_iter,
                                 "variance": mean.variance}}
         if spread is not None:
@@ -660,7 +719,15 @@ def cmd_modes(args) -> int:
     if not landmarks and args.links is not None:
         raise MorphError("--links: only for landmark files (.tps, .nts, .csv, .tsv)")
     inputs = [*args.keyframes, *([args.links] if args.links else [])]
-    writer = open_writer(args.output, args.fps, inputs=inputs, force=args.force)
+    if args.grid is not None:
+        from .output import AtomicFile
+        from .render.plots import FIGURE_SUFFIXES
+
+        if args.grid.suffix.lower() not in FIGURE_SUFFIXES:
+            raise MorphError(f"--grid: {args.grid} must end in {', '.join(FIGURE_SUFFIXES)}")
+        AtomicFile(args.grid, inputs=inputs).discard()  # checked before any work
+    writer = open_writer(args.output, args.fps, inputs=inputs, force=args.force,
+                         colors=args.colors, crf=args.crf)
     try:
         if landmarks:
             from .analysis import landmark_shapes
@@ -696,9 +763,9 @@ def cmd_modes(args) -> int:
         camera, style = _camera_and_style(args, labels)
         if landmarks:
             camera = _landmark_camera(args, dim)
-        w, h = style.size
+        width, height = style.size
         camera, bounds = fit_view((x for frame in mode_frames() for x in frame), camera,
-                                  w / n_modes / h, used)
+                                  width / n_modes / height, used)
         info = render_frames(mode_frames(), faces, writer, n_frames=args.frames, bounds=bounds,
                              fps=args.fps, camera=camera, style=style, quiet=args.quiet,
                              jobs=_jobs(args), scheduler=args.scheduler)
@@ -707,7 +774,17 @@ def cmd_modes(args) -> int:
         raise
     if not args.quiet:
         print(f"wrote {info.path} ({n_modes} modes, {info.n_frames} frames, +-{args.sigma:g} "
-              f"standard deviations)")
+              f"standard deviations{_output_size(info.path)})")
+    if args.grid is not None:
+        from .render import plot_modes, save_figure
+
+        sig = args.sigma
+        fig = plot_modes(vertices, n_modes=n_modes, sigmas=(-sig, -sig / 2, 0, sig / 2, sig),
+                         weights=w, faces=None if landmarks else faces,
+                         links=faces if landmarks and len(faces) else None)
+        save_figure(fig, args.grid, inputs=inputs)
+        if not args.quiet:
+            print(f"wrote {args.grid}")
     return 0
 
 
@@ -774,7 +851,8 @@ def cmd_demo(args) -> int:
         pose="interpolate", weights="area", fps=20.0, duration=None, frames=args.frames,
         size=args.size, compare="linear", background="white", color="#d8a47f", flat=False,
         edges=False, azimuth=30.0, elevation=35.0, zoom=1.1, up="y", camera_position=None,
-        links=None, quiet=args.quiet, force=False, jobs=None, scheduler=None)
+        links=None, quiet=args.quiet, force=False, jobs=None, scheduler=None, colors=255,
+        crf=15, floor=False, show_time=False)
     return _animate(ns, keyframes)
 
 
@@ -887,6 +965,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="number of modes, side by side")
     g.add_argument("--sigma", type=_positive(float, 100.0), default=2.0,
                    help="amplitude, in standard deviations along each mode")
+    g.add_argument("--grid", type=Path, metavar="STILL",
+                   help="also write a still: modes as rows, -2 sigma .. +2 sigma as columns "
+                        "(.png, .svg or .pdf)")
     g.add_argument("--frames", type=_positive(int, MAX_FRAMES), default=48, metavar="N",
                    help="frames of one oscillation")
     _add_weights_option(g)

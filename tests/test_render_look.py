@@ -119,3 +119,90 @@ def test_smooth_edges_leaves_flat_regions_alone():
     out = smooth_edges(img)
     assert np.array_equal(out[:3], img[:3]) and np.array_equal(out[8:12, 11:17], img[8:12, 11:17])
     assert 40 < out[10, 8, 0] < 200  # the edge is softened
+
+
+# -- output options ------------------------------------------------------------------------------
+def test_gif_colors_crf_time_and_floor(tmp_path, capsys):
+    from PIL import Image
+
+    from morph.cli import main
+
+    keys = [str(p) for p in bundled_paths("tube")]
+    base = ["animate", *keys, "--frames", "6", "--size", "160x120"]
+    assert main([*base, "-o", str(tmp_path / "a.gif"), "--colors", "16"]) == 0
+    assert "KB)" in capsys.readouterr().out  # the size is reported
+    with Image.open(tmp_path / "a.gif") as im:
+        for i in range(im.n_frames):
+            im.seek(i)
+            assert len(im.convert("RGB").getcolors(4096)) <= 16
+    assert main([*base, "-o", str(tmp_path / "hi.mp4"), "--crf", "10"]) == 0
+    assert main([*base, "-o", str(tmp_path / "lo.mp4"), "--crf", "40"]) == 0
+    assert (tmp_path / "lo.mp4").stat().st_size < (tmp_path / "hi.mp4").stat().st_size
+    assert main([*base, "-o", str(tmp_path / "plain")]) == 0
+    assert main([*base, "-o", str(tmp_path / "timed"), "--show-time"]) == 0
+    assert main([*base, "-o", str(tmp_path / "floor"), "--floor"]) == 0
+    plain, timed, floor = (_frames(tmp_path / n) for n in ("plain", "timed", "floor"))
+    corner = (slice(None), slice(100, 120), slice(0, 80))
+    assert np.abs(plain[corner].astype(int) - timed[corner]).max() > 100  # the caption
+    assert not np.array_equal(timed[0][corner[1:]], timed[-1][corner[1:]])  # it changes
+    assert np.array_equal(plain[:, :90], timed[:, :90])  # and nothing else does
+    assert _ink(floor).mean() > _ink(plain).mean() + 0.05  # the floor covers the bottom
+    capsys.readouterr()
+    for bad in (["-o", str(tmp_path / "x.gif"), "--colors", "1"],
+                ["-o", str(tmp_path / "x.mp4"), "--crf", "60"]):
+        with pytest.raises(SystemExit) as exc:  # argparse: usage error, exit 2
+            main([*base, *bad])
+        assert exc.value.code == 2
+    assert not (tmp_path / "x.gif").exists() and not (tmp_path / "x.mp4").exists()
+
+
+def test_fixed_pose_comparison_uses_the_same_convention(tmp_path):
+    """With --pose fixed the blend runs through the keyframes put in the first one's pose, so at
+    the last keyframe both panels show the same picture."""
+    from morph.cli import main
+
+    keys = [str(p) for p in bundled_paths("starfish")]
+    assert main(["animate", *keys, "-o", str(tmp_path / "f"), "--pose", "fixed", "--compare",
+                 "linear", "--frames", "5", "--size", "240x120", "-q"]) == 0
+    last = _frames(tmp_path / "f")[-1].astype(int)
+    left, right = last[20:, :120], last[20:, 120:]  # below the titles
+    assert np.abs(left - right).mean() < 1.0
+
+
+def test_labels_name_the_space_and_method():
+    from morph.render.scene import morph_label
+
+    keys = bundled_paths("tube")
+    assert morph_label(MeshMorph.from_files(keys)) == "Kendall shape space (optimal)"
+    assert morph_label(MeshMorph.from_files(keys, space="deformation", method="geodesic")) == (
+        "deformation space (geodesic)")
+    assert morph_label(VertexBlend.from_files(keys, method="vertex-spline")) == (
+        "vertex blend (vertex-spline)")
+
+
+def test_modes_grid_still_and_info_turn_warning(tmp_path, capsys):
+    from scipy.spatial.transform import Rotation
+
+    from morph.cli import main
+
+    keys = [str(p) for p in bundled_paths("tube")]
+    assert main(["modes", *keys, "-o", str(tmp_path / "m.gif"), "--grid",
+                 str(tmp_path / "g.png"), "--frames", "4", "--size", "96x64", "-q"]) == 0
+    assert (tmp_path / "g.png").stat().st_size > 1000
+    assert main(["modes", *keys, "-o", str(tmp_path / "n.gif"), "--grid",
+                 str(tmp_path / "g.jpg")]) == 2
+    assert not (tmp_path / "n.gif").exists()
+    import trimesh
+
+    from morph.mesh import load_mesh
+
+    v, f = load_mesh(keys[0])
+    turned = Rotation.from_rotvec([0, np.radians(165), 0]).apply(v - v.mean(0))
+    paths = []
+    for j, x in enumerate([v - v.mean(0), turned]):
+        paths.append(tmp_path / f"t{j}.ply")
+        trimesh.Trimesh(x, f, process=False).export(paths[-1])
+    capsys.readouterr()
+    assert main(["info", *map(str, paths)]) == 0
+    out = capsys.readouterr().out
+    assert "t0.ply -> t1.ply turns by 165 degrees" in out

@@ -1,4 +1,4 @@
-r"""Framing: the steady camera that fits every frame of a render, seen from the chosen view.
+r"""Framing: the camera (:class:`Camera`) and the steady view that fits every frame of a render.
 
 For a view direction d (from the focal point towards the eye), screen axes r and u, and the
 half view angles h_v (vertical) and h_h = atan(tan h_v · aspect), a point p is inside the
@@ -111,7 +111,16 @@ class Camera:
 
 def view_axes(camera: Camera) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Unit vectors d (towards the eye), r (screen right) and u (screen up) of a camera given
-    by azimuth and elevation (see :class:`~morph.render.scene.Camera`)."""
+    by azimuth and elevation (see :class:`Camera`).
+
+    Parameters
+    ----------
+    camera : Camera
+
+    Returns
+    -------
+    d, r, u : ndarray, shape (3,)
+    """
     up = np.array(UP_AXES[camera.up])
     a = np.roll(up, 1)
     b = np.cross(up, a)

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..mesh import VertexNormals
 from .antialias import smooth_edges
+from .framing import UP_AXES
 
 if TYPE_CHECKING:
     from .scene import Camera, RenderStyle
@@ -73,6 +74,8 @@ class Scene:
                                               specular_power=20, reset_camera=False)
                 if style.smooth:
                     actor.prop.interpolation = "gouraud"
+            if style.floor and not self.points_only:
+                self._add_floor(bounds, camera.up)
             if i < len(style.labels):
                 self._add_label(style.labels[i], w / panels, h, style.background)
             self.plotter.camera_position = position
@@ -81,10 +84,25 @@ class Scene:
             eye, focus = np.array(position[0]), np.array(position[1])
             dist = float(np.linalg.norm(eye - focus))
             radius = float(np.linalg.norm(bounds[1] - bounds[0])) / 2 + 1e-12
+            if style.floor:
+                radius *= 3  # the floor reaches beyond the frames
             self.plotter.camera.clipping_range = (max(dist - 1.5 * radius, 1e-3 * dist),
                                                   dist + 1.5 * radius)
             self.meshes.append(mesh)
         self.camera_position = position
+
+    def _add_floor(self, bounds: np.ndarray, up_axis: str) -> None:
+        """A grey square under the frames' lowest point along the up axis, twice their
+        extent across."""
+        import pyvista as pv
+
+        axis = "xyz".index(up_axis)
+        up = np.array(UP_AXES[up_axis])
+        centre = (bounds[0] + bounds[1]) / 2
+        extent = float(np.max(np.delete(bounds[1] - bounds[0], axis)))
+        centre[axis] = bounds[0][axis] - 1e-3 * extent
+        plane = pv.Plane(center=centre, direction=up, i_size=2 * extent, j_size=2 * extent)
+        self.plotter.add_mesh(plane, color="#d9d9d9", ambient=0.3, reset_camera=False)
 
     def _add_label(self, text: str, width: float, height: float, background: str) -> None:
         """A title at the top of the panel: the largest font (up to a 24th of the panel's

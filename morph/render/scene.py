@@ -23,7 +23,7 @@ from ..mesh import BLENDS, KeyframeMorph, LandmarkMorph
 from ..output import AtomicFile
 from .framing import UP_AXES, Camera, fit_view
 from .parallel import SceneSpec, available_cores, render_parallel
-from .plotter import Scene
+from .plotter import Scene, label_color
 from .writers import Mp4Writer, open_writer, output_kind
 
 __all__ = ["UP_AXES", "Camera", "RenderStyle", "RenderInfo", "render_frames", "render_morph",
@@ -52,6 +52,10 @@ class RenderStyle:
         One title per panel.
     antialias : bool, default: True
         Soften the silhouettes (:func:`~morph.render.antialias.smooth_edges`).
+    floor : bool, default: False
+        A floor under the frames' lowest point along the camera's up axis.
+    show_time : bool, default: False
+        Write each frame's time and number in its lower left corner.
     """
 
     size: tuple[int, int] = (640, 480)
@@ -61,6 +65,8 @@ class RenderStyle:
     edges: bool = False
     labels: Sequence[str] = field(default_factory=tuple)
     antialias: bool = True
+    floor: bool = False
+    show_time: bool = False
 
     def __post_init__(self):
         try:
@@ -216,6 +222,7 @@ def render_frames(
     force: bool = False,
     jobs: int = 1,
     scheduler: str | None = None,
+    captions: Sequence[str] | None = None,
 ) -> RenderInfo:
     """Render frames (each a sequence of one (N, 3) array per panel) into out (.gif/.mp4/folder).
 
@@ -247,6 +254,9 @@ def render_frames(
         :mod:`morph.render.parallel`).
     scheduler : str, optional
         Render on the workers of this ``dask.distributed`` scheduler instead.
+    captions : sequence of str, optional
+        One line per frame, written in its lower left corner (after rendering, in this
+        process: the same with any number of workers).
 
     Returns
     -------
@@ -266,23 +276,27 @@ def render_frames(
         if first is None:
             raise InvalidInputError("no frames to render")
         progress = _Progress(n_frames, quiet)
+        color = label_color(style.background)
+
+        def write(img: np.ndarray) -> None:
+            nonlocal count
+            if captions is not None:
+                img = stamp_caption(img, captions[count], color)
+            writer.append(img)
+            count += 1
+            progress.step()
+
         if jobs == 1 and scheduler is None:
             scene = Scene(faces, len(first[0]), len(first), bounds, camera, style)
             cameras = tuple(scene.cameras())
             for pts in itertools.chain([first], frames):
-                writer.append(scene.render(pts))
-                count += 1
-                progress.step()
+                write(scene.render(pts))
         else:
             spec = SceneSpec(np.asarray(faces), len(first[0]), len(first), np.asarray(bounds),
                              camera, style, mesa_threads=max(1, available_cores() // jobs))
 
-            def write(img: np.ndarray) -> None:
-                writer.append(img)
-                progress.step()
-
-            count, cams = render_parallel(itertools.chain([first], frames), spec, write,
-                                          jobs=jobs, scheduler=scheduler)
+            _, cams = render_parallel(itertools.chain([first], frames), spec, write,
+                                      jobs=jobs, scheduler=scheduler)
             cameras = tuple(cams)
         path = writer.commit()
     except BaseException:
@@ -295,10 +309,39 @@ def render_frames(
     return RenderInfo(Path(path), count, (w, h), cameras)
 
 
+def stamp_caption(img: np.ndarray, text: str, color: str) -> np.ndarray:
+    """The picture with one line of text in its lower left corner, sized with its height.
+
+    Parameters
+    ----------
+    img : ndarray, shape (H, W, C) uint8
+    text : str
+    color : str
+
+    Returns
+    -------
+    ndarray
+    """
+    from PIL import Image, ImageDraw, ImageFont
+
+    h = img.shape[0]
+    size = int(max(8, h / 28))
+    pic = Image.fromarray(np.ascontiguousarray(img[..., :3]))
+    ImageDraw.Draw(pic).text((size // 2, h - size // 2), text, fill=color, anchor="lb",
+                             font=ImageFont.load_default(size=size))
+    return np.asarray(pic)
+
+
+#: What the panels of each space are called.
+SPACE_NAMES = {"kendall": "Kendall shape space", "deformation": "deformation space"}
+
+
 def morph_label(morph: KeyframeMorph) -> str:
     """What a panel shows: the space and method of a shape morph, or the vertex blend."""
     space = getattr(morph, "space", None)
-    return f"{space} ({morph.method})" if space else f"vertex blend ({morph.method})"
+    if space:
+        return f"{SPACE_NAMES.get(space, space)} ({morph.method})"
+    return f"vertex blend ({morph.method})"
 
 
 def render_morph(
@@ -365,7 +408,8 @@ def render_morph(
                                    "labels": (morph_label(morph), morph_label(compare))})
         return render_frames(frames, morph.faces, writer, n_frames=n_frames, bounds=bounds,
                              fps=fps, camera=camera, style=style, quiet=quiet, jobs=jobs,
-                             scheduler=scheduler)
+                             scheduler=scheduler,
+                             captions=time_captions(ts, fps) if style.show_time else None)
     except BaseException:
         writer.discard()
         raise
@@ -431,10 +475,28 @@ def render_landmarks(
         camera, bounds = fit_view(stacks, camera, w / len(morphs) / h)
         return render_frames(zip(*stacks, strict=True), links, writer, n_frames=n_frames,
                              bounds=bounds, fps=fps, camera=camera, style=style,
-                             quiet=quiet, jobs=jobs, scheduler=scheduler)
+                             quiet=quiet, jobs=jobs, scheduler=scheduler,
+                             captions=time_captions(ts, fps) if style.show_time else None)
     except BaseException:
         writer.discard()
         raise
+
+
+def time_captions(ts: np.ndarray, fps: float) -> list[str]:
+    """``t = 1.25   frame 31/96   1.25 s``: the morph time, the frame and the video time.
+
+    Parameters
+    ----------
+    ts : ndarray
+        The frames' morph times.
+    fps : float
+
+    Returns
+    -------
+    list of str
+    """
+    n = len(ts)
+    return [f"t = {t:.2f}   frame {i + 1}/{n}   {i / fps:.2f} s" for i, t in enumerate(ts)]
 
 
 def _landmark_label(morph: LandmarkMorph) -> str:

@@ -108,15 +108,30 @@ class GifWriter(Writer):
     """Looping GIF, each frame quantised and encoded as it comes with Pillow's per-frame GIF
     encoder (Pillow's own multi-frame save keeps every frame in memory until the end).
 
+    Each frame's palette is Pillow's median cut of every PALETTE_STEP-th pixel in each
+    direction, and the whole frame is mapped onto it (no dithering). Measured on 640×480
+    frames of the starfish (``benchmarks/RESULTS.md``): 2.4× faster than the median cut of
+    every pixel, files 28% smaller, and no banding to see. Pillow's fast octree was 3.3× faster
+    but bands visibly on smooth shading (69 colours used of 255).
+
     Parameters
     ----------
     path : path
     fps : float
     inputs : iterable of paths, optional
         Files never to overwrite.
+    colors : int, default: 255
+        Palette size, 2..256 (fewer: smaller files, coarser shading).
     """
 
-    def __init__(self, path: str | os.PathLike, fps: float, *, inputs: Iterable = ()):
+    #: The palette is built from every PALETTE_STEP-th pixel in each direction.
+    PALETTE_STEP = 4
+
+    def __init__(self, path: str | os.PathLike, fps: float, *, inputs: Iterable = (),
+                 colors: int = 255):
+        if isinstance(colors, bool) or not isinstance(colors, int) or not 2 <= colors <= 256:
+            raise InvalidInputError(f"`colors` must be an integer in 2..256, got {colors!r}")
+        self.colors = colors
         self.out = AtomicFile(path, inputs=inputs, check=check_gif)
         self.fp = open(self.out.tmp, "wb")  # noqa: SIM115 - closed in commit/discard
         self.duration = max(1, round(100.0 / fps)) * 10  # GIF stores 10 ms steps
@@ -125,8 +140,11 @@ class GifWriter(Writer):
     def append(self, rgb: np.ndarray) -> None:
         from PIL import GifImagePlugin, Image
 
-        im = Image.fromarray(rgb[..., :3]).quantize(colors=255, method=Image.Quantize.MEDIANCUT,
-                                                    dither=Image.Dither.NONE)
+        rgb = np.ascontiguousarray(rgb[..., :3])
+        step = self.PALETTE_STEP if min(rgb.shape[:2]) >= 16 * self.PALETTE_STEP else 1
+        palette = Image.fromarray(np.ascontiguousarray(rgb[::step, ::step])).quantize(
+            colors=self.colors, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+        im = Image.fromarray(rgb).quantize(palette=palette, dither=Image.Dither.NONE)
         if not self.started:
             header, _ = GifImagePlugin.getheader(im, info={"loop": 0, "duration": self.duration})
             for chunk in header:
@@ -283,7 +301,7 @@ class PngWriter(Writer):
 
 
 def open_writer(path: str | os.PathLike, fps: float, *, inputs: Iterable = (),
-                force: bool = False) -> Writer:
+                force: bool = False, colors: int = 255, crf: int = 15) -> Writer:
     """The writer for ``path`` by its extension: ``.gif``, ``.mp4``, else a PNG folder.
 
     Opening it checks the target (and creates the temporary file or folder), so call it before
@@ -295,12 +313,20 @@ def open_writer(path: str | os.PathLike, fps: float, *, inputs: Iterable = (),
     fps : float
     inputs : iterable of paths, optional
     force : bool, default: False
+    colors : int, default: 255
+        GIF palette size.
+    crf : int, default: 15
+        MP4 quality: x264's constant rate factor, 0..51 (lower: better and larger).
 
     Returns
     -------
     Writer
     """
+    if isinstance(crf, bool) or not isinstance(crf, int) or not 0 <= crf <= 51:
+        raise InvalidInputError(f"`crf` must be an integer in 0..51, got {crf!r}")
     kind = output_kind(path)
     if kind == "png":
         return PngWriter(path, fps, inputs=inputs, force=force)
-    return (GifWriter if kind == "gif" else Mp4Writer)(path, fps, inputs=inputs)
+    if kind == "gif":
+        return GifWriter(path, fps, inputs=inputs, colors=colors)
+    return Mp4Writer(path, fps, inputs=inputs, crf=crf)
