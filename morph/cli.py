@@ -788,6 +788,26 @@ def cmd_modes(args) -> int:
     return 0
 
 
+def cmd_view(args) -> int:
+    from .render.preview import Preview, has_display
+
+    if not has_display():  # before anything is built
+        raise MorphError("morph view needs a display, and none was found ($DISPLAY is not "
+                         "set); write an animation with morph animate instead")
+    if _landmark_inputs(args.keyframes):
+        raise MorphError("morph view shows meshes; for landmark files use morph animate")
+    morph = _build_morph(args)
+    compare = _build_compare(args, morph) if args.compare else None
+    camera, style = _camera_and_style(args)
+    preview = Preview([morph] + ([compare] if compare is not None else []),
+                      n_frames=args.frames, fps=args.fps, camera=camera, style=style)
+    try:
+        preview.show()
+    finally:
+        preview.close()
+    return 0
+
+
 def cmd_plot(args) -> int:
     from .analysis import landmark_shapes
     from .mesh import LandmarkMorph, MeshMorph, load_keyframes, load_links, vertex_weights
@@ -876,6 +896,9 @@ EXAMPLES = {
   morph export meshes/limb/limb-*.ply -o limb.usdc --fps 30
   morph export meshes/tube/tube-*.ply -o tube-frames --frames 30
   morph export a.obj b.obj -o out --format obj --method geodesic""",
+    "view": """examples:
+  morph view meshes/starfish/*.ply --compare linear --closed
+  morph view meshes/limb/*.ply --space deformation --compare kendall""",
     "plot": """examples:
   morph plot distances meshes/tube/tube-*.ply -o distances.png
   morph plot pca specimens.tps -o pca.svg --curve
@@ -974,6 +997,22 @@ def build_parser() -> argparse.ArgumentParser:
     _add_shape_keys_option(g)
     _add_look_options(p)
     _add_parallel_options(p)
+
+    p = add("view", cmd_view, "open an interactive preview: a time slider, play/pause "
+                              "(space), frame steps (left/right arrows)")
+    p.add_argument("keyframes", nargs="+", type=Path, metavar="KEYFRAME",
+                   help="keyframe meshes sharing connectivity, or one glTF with shape keys")
+    _add_morph_options(p)
+    g = p.add_argument_group("preview")
+    g.add_argument("--compare", choices=BLENDS + SPACES,
+                   help="show side by side: a vertex blend, or the morph in another space")
+    g.add_argument("--frames", type=_positive(int, MAX_FRAMES), default=96, metavar="N",
+                   help="frames of one pass when playing")
+    g.add_argument("--fps", type=_number(float, 0.1, 240.0), default=24.0,
+                   help="frames per second when playing")
+    g.add_argument("--size", type=_size, default=(960, 540), metavar="WxH",
+                   help="window size")
+    _add_look_options(p)
 
     p = add("plot", cmd_plot, "pictures of a shape set: distance heatmap, MDS, PCA scores, "
                               "scree plot, modes of variation")

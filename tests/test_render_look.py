@@ -206,3 +206,40 @@ def test_modes_grid_still_and_info_turn_warning(tmp_path, capsys):
     assert main(["info", *map(str, paths)]) == 0
     out = capsys.readouterr().out
     assert "t0.ply -> t1.ply turns by 165 degrees" in out
+
+
+# -- the interactive preview --------------------------------------------------------------------
+def test_preview_slider_steps_and_play(tmp_path):
+    from morph.render.preview import Preview
+
+    keys = bundled_paths("starfish")
+    p = Preview([MeshMorph.from_files(keys), VertexBlend.from_files(keys)], n_frames=12,
+                off_screen=True)
+    try:
+        first = p.screenshot().astype(int)
+        p.set_time(2.2)  # what dragging the slider calls
+        moved = p.screenshot().astype(int)
+        assert np.abs(moved - first).mean() > 1.0 and p.index == 6
+        p.step(-7)  # wraps round
+        assert p.index == 11 and p.t == pytest.approx(p.times[11])
+        assert p.slider.GetRepresentation().GetValue() == pytest.approx(p.times[11])
+        p.tick()
+        assert p.index == 11  # paused: ticks do nothing
+        p.toggle()
+        assert p.playing and p.button.GetRepresentation().GetState() == 1
+        p.tick()
+        assert p.index == 0  # playing: the next frame, wrapping
+        p.set_playing(False)
+        assert not p.playing
+    finally:
+        p.close()
+
+
+def test_view_without_a_display_is_a_one_line_error(monkeypatch, capsys):
+    from morph.cli import main
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["view", *map(str, bundled_paths("tube"))]) == 2
+    err = capsys.readouterr().err
+    assert "needs a display" in err and len(err.strip().splitlines()) == 1

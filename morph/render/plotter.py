@@ -45,11 +45,11 @@ class Scene:
     """A pyvista plotter with one mesh per panel, a fixed camera, updated frame by frame."""
 
     def __init__(self, faces: np.ndarray, n_vertices: int, panels: int, bounds: np.ndarray,
-                 camera: Camera, style: RenderStyle):
+                 camera: Camera, style: RenderStyle, *, off_screen: bool = True):
         import pyvista as pv
         w, h = style.size
         self.faces = faces
-        self.plotter = pv.Plotter(off_screen=True, shape=(1, panels), window_size=(w, h),
+        self.plotter = pv.Plotter(off_screen=off_screen, shape=(1, panels), window_size=(w, h),
                                   border=False)
         # No multisampling: on software GL it more than doubles the cost of a frame; the
         # edges are softened after the fact instead (morph.render.antialias).
@@ -140,13 +140,18 @@ class Scene:
                               reset_camera=False)
         return mesh
 
-    def render(self, points: Sequence[np.ndarray]) -> np.ndarray:
+    def update(self, points: Sequence[np.ndarray]) -> None:
+        """Show these points (one (N, 3) array per panel) and render."""
         for mesh, x in zip(self.meshes, points, strict=True):
             mesh.points = x
             if self.smooth:
                 mesh.point_data["Normals"] = self.normals(x)
                 mesh.point_data.active_normals_name = "Normals"
         self.plotter.render()
+
+    def render(self, points: Sequence[np.ndarray]) -> np.ndarray:
+        """The picture of these points (one (N, 3) array per panel), RGB uint8."""
+        self.update(points)
         img = self.plotter.screenshot(return_img=True)
         return smooth_edges(img) if self.antialias else img
 

@@ -1,0 +1,136 @@
+"""An interactive preview: a pyvista window on a morph, with a time slider and play/pause.
+
+The window shows the morph (and, side by side, a comparison morph) with the steady camera of
+:func:`~morph.render.framing.fit_view`. Drag the slider to scrub through time; the space bar or
+the button at the lower left plays and pauses; the left and right arrow keys step one frame;
+``q`` closes. Frames are evaluated when shown (``frame(t)``), so scrubbing is as fine as the
+slider. A window needs a display: without one, :class:`Preview` raises a one-line error (use
+``off_screen=True``, as the tests do, to drive it without one).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..errors import MorphError
+from ..mesh import KeyframeMorph
+from .framing import Camera, fit_view
+from .plotter import Scene
+from .scene import RenderStyle, morph_label
+
+__all__ = ["Preview", "has_display"]
+
+
+def has_display() -> bool:
+    """Whether a window can be opened: an X or Wayland display on Linux (elsewhere, assumed)."""
+    if sys.platform.startswith("linux"):
+        return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    return True
+
+
+class Preview:
+    """A window on ``morphs`` (one panel each) with a time slider, play/pause and stepping.
+
+    Parameters
+    ----------
+    morphs : sequence of KeyframeMorph
+        The morph, then any to compare (same keyframes and times).
+    n_frames : int, default: 96
+        Frames of one pass when playing (and the step of the arrow keys).
+    fps : float, default: 24.0
+    camera : Camera, optional
+    style : RenderStyle, optional
+    off_screen : bool, default: False
+        Render without a window (for tests and scripts): the callbacks work the same.
+
+    Attributes
+    ----------
+    times : ndarray
+        The frame times (playing and stepping go through them).
+    index : int
+        The frame shown.
+    playing : bool
+    """
+
+    def __init__(self, morphs: Sequence[KeyframeMorph], *, n_frames: int = 96,
+                 fps: float = 24.0, camera: Camera | None = None,
+                 style: RenderStyle | None = None, off_screen: bool = False):
+        if not off_screen and not has_display():
+            raise MorphError("morph view needs a display, and none was found ($DISPLAY is not "
+                             "set); write an animation with morph animate instead")
+        self.morphs = list(morphs)
+        style = style or RenderStyle(size=(960, 540) if len(self.morphs) > 1 else (720, 540))
+        if not style.labels:
+            style = RenderStyle(**{**style.__dict__,
+                                   "labels": tuple(map(morph_label, self.morphs))})
+        self.times = self.morphs[0].sample_times(n_frames)
+        self.fps = float(fps)
+        used = np.unique(self.morphs[0].faces)
+        w, h = style.size
+        camera, bounds = fit_view((x for m in self.morphs for x in m.iter_frames(self.times)),
+                                  camera or Camera(), w / len(self.morphs) / h, used)
+        if not off_screen and sys.platform.startswith("linux"):
+            # A window on the display (the offscreen renders use EGL).
+            os.environ["VTK_DEFAULT_OPENGL_WINDOW"] = "vtkXOpenGLRenderWindow"
+        self.scene = Scene(self.morphs[0].faces, self.morphs[0].n_vertices, len(self.morphs),
+                           bounds, camera, style, off_screen=off_screen)
+        self.off_screen = off_screen
+        self.index, self.playing, self.t = 0, False, float(self.times[0])
+        pl = self.scene.plotter
+        pl.subplot(0, 0)
+        self.slider = pl.add_slider_widget(
+            self.set_time, [float(self.times[0]), float(self.times[-1])],
+            value=float(self.times[0]), title="t", pointa=(0.1, 0.08), pointb=(0.9, 0.08),
+            style="modern", interaction_event="always")
+        self.button = pl.add_checkbox_button_widget(self.set_playing, value=False, size=28,
+                                                    position=(8, 8))
+        pl.add_key_event("space", self.toggle)
+        pl.add_key_event("Right", lambda: self.step(1))
+        pl.add_key_event("Left", lambda: self.step(-1))
+        self.set_time(self.t)
+
+    def set_time(self, t: float) -> None:
+        """Show the morphs at time t (the slider's callback)."""
+        t = float(np.clip(t, self.times[0], self.times[-1]))
+        self.t = t
+        self.index = int(np.argmin(np.abs(self.times - t)))
+        self.scene.update([m.frame(t) for m in self.morphs])
+
+    def step(self, k: int) -> None:
+        """Move k frames (wrapping around) and move the slider with it."""
+        self.index = (self.index + k) % len(self.times)
+        t = float(self.times[self.index])
+        self.slider.GetRepresentation().SetValue(t)
+        self.set_time(t)
+
+    def set_playing(self, playing: bool) -> None:
+        """Play or pause (the button's callback)."""
+        self.playing = bool(playing)
+
+    def toggle(self) -> None:
+        """Play if paused, pause if playing (the space bar)."""
+        self.set_playing(not self.playing)
+        self.button.GetRepresentation().SetState(int(self.playing))
+
+    def tick(self) -> None:
+        """One timer tick: the next frame when playing."""
+        if self.playing:
+            self.step(1)
+
+    def screenshot(self) -> np.ndarray:
+        """The picture shown now, RGB uint8."""
+        return self.scene.plotter.screenshot(return_img=True)
+
+    def show(self) -> None:
+        """Open the window and run it until it is closed."""
+        pl = self.scene.plotter
+        pl.add_timer_event(max_steps=10**9, duration=max(1, round(1000 / self.fps)),
+                           callback=lambda step: self.tick())
+        pl.show(title="morph view")
+
+    def close(self) -> None:
+        self.scene.close()
