@@ -56,16 +56,20 @@ def bare_loop(frames, faces, out: Path, camera) -> float:
 
 
 def minimal_loop(frames, faces, out: Path, camera) -> float:
-    """The strictest baseline: set points, render once, screenshot, same encoder as morph's."""
+    """The strictest baseline: set points, render once, screenshot, same encoder as morph's,
+    and the same picture (no multisampling, morph's edge pass: both are part of what morph
+    draws, so the baseline draws them too)."""
     from morph.render import GifWriter, Mp4Writer
+    from morph.render.antialias import smooth_edges
 
     start = time.perf_counter()
     pl, mesh = _scene(frames, faces, camera)
+    pl.ren_win.SetMultiSamples(0)
     writer = (Mp4Writer if out.suffix == ".mp4" else GifWriter)(out, 24)
     for x in frames:
         mesh.points = x
         pl.render()
-        writer.append(pl.screenshot(return_img=True))
+        writer.append(smooth_edges(pl.screenshot(return_img=True)))
     writer.commit()
     pl.close()
     return time.perf_counter() - start
