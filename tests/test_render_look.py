@@ -243,3 +243,36 @@ def test_view_without_a_display_is_a_one_line_error(monkeypatch, capsys):
     assert main(["view", *map(str, bundled_paths("tube"))]) == 2
     err = capsys.readouterr().err
     assert "needs a display" in err and len(err.strip().splitlines()) == 1
+
+
+def test_background_writer_keeps_order_and_hands_back_errors():
+    from morph.render.writers import BackgroundWriter
+
+    class Fake:
+        def __init__(self, fail_at=None):
+            self.got, self.fail_at, self.state = [], fail_at, "open"
+
+        def append(self, img):
+            if len(self.got) == self.fail_at:
+                raise OSError(28, "No space left on device")
+            self.got.append(int(img[0, 0, 0]))
+
+        def commit(self):
+            self.state = "committed"
+
+        def discard(self):
+            self.state = "discarded"
+
+    ok = Fake()
+    w = BackgroundWriter(ok, depth=2)
+    for i in range(50):
+        w.append(np.full((2, 2, 3), i, np.uint8))
+    w.commit()
+    assert ok.got == list(range(50)) and ok.state == "committed"
+    bad = Fake(fail_at=3)
+    w = BackgroundWriter(bad, depth=2)
+    with pytest.raises(OSError, match="No space"):
+        for i in range(1000):
+            w.append(np.full((2, 2, 3), i, np.uint8))
+    w.discard()
+    assert bad.state == "discarded" and not w.thread.is_alive()

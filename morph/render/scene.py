@@ -24,7 +24,7 @@ from ..output import AtomicFile
 from .framing import UP_AXES, Camera, fit_view
 from .parallel import SceneSpec, available_cores, render_parallel
 from .plotter import Scene, label_color
-from .writers import Mp4Writer, open_writer, output_kind
+from .writers import BackgroundWriter, Mp4Writer, open_writer, output_kind
 
 __all__ = ["UP_AXES", "Camera", "RenderStyle", "RenderInfo", "render_frames", "render_morph",
            "render_still", "frame_bounds", "check_color", "check_jobs", "render_landmarks"]
@@ -266,11 +266,13 @@ def render_frames(
     jobs = check_jobs(jobs)
     w, h = style.size
     writer = _open(out, fps, style, inputs, force)
+    if isinstance(writer, Mp4Writer) and (w % 2 or h % 2):
+        writer.discard()
+        raise InvalidInputError(f"MP4 needs an even width and height, got {w}x{h}")
+    writer = BackgroundWriter(writer)  # encoding overlaps with rendering
     scene = None
     count = 0
     try:
-        if isinstance(writer, Mp4Writer) and (w % 2 or h % 2):
-            raise InvalidInputError(f"MP4 needs an even width and height, got {w}x{h}")
         frames = iter(frames)
         first = next(frames, None)
         if first is None:

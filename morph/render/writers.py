@@ -22,7 +22,8 @@ import numpy as np
 from ..errors import EncoderError, InvalidInputError
 from ..output import AtomicFile, OutputFolder
 
-__all__ = ["output_kind", "open_writer", "Writer", "GifWriter", "Mp4Writer", "PngWriter",
+__all__ = ["BackgroundWriter", "output_kind", "open_writer", "Writer", "GifWriter", "Mp4Writer",
+           "PngWriter",
            "check_mp4", "check_gif", "FRAME_PATTERN"]
 
 #: File names of a PNG frame sequence.
@@ -298,6 +299,75 @@ class PngWriter(Writer):
 
     def discard(self) -> None:
         self.out.discard()
+
+
+class BackgroundWriter:
+    """A writer that encodes in a thread of its own, so that encoding (GIF quantisation, PNG
+    compression, the pipe to ffmpeg: all release the GIL) overlaps with rendering. Frames are
+    written in order through a short queue; the file is the same as without the thread.
+
+    Parameters
+    ----------
+    writer : Writer
+    depth : int, default: 4
+        Frames waiting at most (memory: depth pictures).
+    """
+
+    def __init__(self, writer: Writer, depth: int = 4):
+        import queue
+        import threading
+
+        self.writer = writer
+        self.queue: queue.Queue = queue.Queue(maxsize=depth)
+        self.error: BaseException | None = None
+        self.stopped = False
+        self.thread = threading.Thread(target=self._run, name="morph-writer", daemon=True)
+        self.thread.start()
+
+    def _run(self) -> None:
+        while True:
+            img = self.queue.get()
+            if img is None or self.stopped:
+                return
+            try:
+                self.writer.append(img)
+            except BaseException as exc:  # handed to the caller at its next call
+                self.error = exc
+                return
+
+    def _raise(self) -> None:
+        if self.error is not None:
+            raise self.error
+
+    def append(self, rgb: np.ndarray) -> None:
+        import queue
+
+        self._raise()
+        while True:  # a bounded wait, so that a failed writer thread cannot block us
+            try:
+                self.queue.put(rgb, timeout=0.1)
+                return
+            except queue.Full:
+                self._raise()
+
+    def commit(self) -> Path:
+        self.queue.put(None)
+        self.thread.join()
+        self._raise()
+        return self.writer.commit()
+
+    def discard(self) -> None:
+        import queue
+
+        self.stopped = True
+        while True:  # make room for the stop signal, then wait for the thread
+            try:
+                self.queue.get_nowait()
+            except queue.Empty:
+                break
+        self.queue.put(None)
+        self.thread.join()
+        self.writer.discard()
 
 
 def open_writer(path: str | os.PathLike, fps: float, *, inputs: Iterable = (),
