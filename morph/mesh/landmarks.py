@@ -359,12 +359,16 @@ def _read_long(body: list[list[str]], names: list[str], name: str):
 
 
 # -- writing ------------------------------------------------------------------------------------
-def _check_coords(coords) -> np.ndarray:
+def _to_write(coords, ids) -> tuple[np.ndarray, list[str]]:
+    """Configurations (n, k, 2 or 3) as floats, checked, and one id each (default 1, 2, ...)."""
     coords = np.asarray(coords, dtype=float)
     if coords.ndim != 3 or coords.shape[2] not in (2, 3):
         raise KeyframeError(f"landmark coordinates must have shape (n, k, 2 or 3), got "
                             f"{coords.shape}")
-    return coords
+    ids = [str(i + 1) for i in range(len(coords))] if ids is None else [str(i) for i in ids]
+    if len(ids) != len(coords):
+        raise KeyframeError(f"{len(ids)} ids for {len(coords)} configurations")
+    return coords, ids
 
 
 def write_tps(path: str | os.PathLike, coords, ids: Sequence[str] | None = None, *,
@@ -383,8 +387,7 @@ def write_tps(path: str | os.PathLike, coords, ids: Sequence[str] | None = None,
     -------
     Path
     """
-    coords = _check_coords(coords)
-    ids = [str(i + 1) for i in range(len(coords))] if ids is None else list(ids)
+    coords, ids = _to_write(coords, ids)
     key = "LM3" if coords.shape[2] == 3 else "LM"
     parts = []
     for sid, x in zip(ids, coords, strict=True):
@@ -412,8 +415,7 @@ def write_landmarks_csv(path: str | os.PathLike, coords, ids: Sequence[str] | No
     -------
     Path
     """
-    coords = _check_coords(coords)
-    ids = [str(i + 1) for i in range(len(coords))] if ids is None else list(ids)
+    coords, ids = _to_write(coords, ids)
     n, k, d = coords.shape
     delimiter = "\t" if Path(path).suffix.lower() == ".tsv" else ","
     with AtomicFile(path, inputs=inputs) as tmp, open(tmp, "w", newline="") as fh:
