@@ -66,7 +66,7 @@ def _digest(path: Path) -> str:
 
 @pytest.mark.parametrize("name", ["a.gif", "frames"])
 def test_jobs_give_bit_identical_output(tmp_path, tube_morph, name):
-    style = RenderStyle(size=(96, 64))
+    style = RenderStyle(size=(96, 64), show_time=True, floor=True)
     (tmp_path / "one").mkdir()
     (tmp_path / "two").mkdir()
     one = render_morph(tube_morph, tmp_path / "one" / name, n_frames=21, style=style,
