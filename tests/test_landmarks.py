@@ -423,3 +423,26 @@ def test_pair_functions_take_single_specimen_files(tmp_path):
     assert moved.shape == (8, 2)
     with pytest.raises(InvalidInputError, match="hold 6 specimens"):
         shape_distance(tmp_path / "all.tps", tmp_path / "two.tps")
+
+
+CORRUPT = {
+    "a.tps": b"LM=abc\n1 2\n", "b.tps": b"LM=3\n1 2\n", "c.tps": bytes(range(256)),
+    "d.nts": b"1 3L 6\n", "e.nts": b"1 2 6 0 dim=2\na b\n1 2 3\n",
+    "f.csv": b"x1,y1,x2,y2,x3,y3\n1,2,3\n", "g.csv": b"specimen,landmark,x,y\na,one,1,2\n",
+    "h.csv": b"", "i.tps": b"LM=3\n1 2\n3 4\n5 6\nSCALE=abc\n", "j.tps": b"LM=-3\n",
+    "k.nts": b"1 2 6 0 dim=4\n1 2 3 4 5 6\n1 2 3 4 5 6\n", "l.csv": b"id,x1,y1\nA,1,2\n",
+    "m.nts": b"\xff\xfe\x00garbage", "n.tps": b"LM3=3\n1 2\n3 4\n5 6\n",
+    "o.glb": bytes(range(255, -1, -1)), "p.glb": b"glTF\x02\x00\x00\x00\xff\x00\x00\x00",
+    "q.gltf": b'{"meshes":[{"primitives":[{"attributes":{"POSITION":5},"targets":[{}]}]}]}',
+}
+
+
+@pytest.mark.parametrize("name", sorted(CORRUPT))
+def test_corrupt_landmark_and_gltf_files_give_one_line(tmp_path, capsys, name):
+    from morph.cli import main
+
+    path = tmp_path / name
+    path.write_bytes(CORRUPT[name])
+    assert main(["info", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err and name in err
