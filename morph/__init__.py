@@ -56,7 +56,21 @@ from .mesh import (
     write_sequence,
     write_tps,
 )
-from .render import Camera, RenderInfo, RenderStyle, render_frames, render_morph, render_still
+from .render import (
+    Camera,
+    RenderInfo,
+    RenderStyle,
+    plot_distances,
+    plot_mds,
+    plot_modes,
+    plot_pca,
+    plot_scree,
+    render_frames,
+    render_landmarks,
+    render_morph,
+    render_still,
+    save_figure,
+)
 
 __version__ = "0.1.0"
 
@@ -115,6 +129,13 @@ __all__ = [
     "RenderStyle",
     "RenderInfo",
     "render_morph",
+    "render_landmarks",
+    "plot_distances",
+    "plot_mds",
+    "plot_pca",
+    "plot_scree",
+    "plot_modes",
+    "save_figure",
     "render_frames",
     "render_still",
 ]
