@@ -1021,7 +1021,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="meshes sharing connectivity, or landmark files (every specimen)")
     p.add_argument("-o", "--output", required=True, type=Path, metavar="OUT",
                    help="the figure: .png, .svg or .pdf")
-    p.add_argument("--components", type=_pair, default=(1, 2), metavar="I,J",
+    p.add_argument("--components", type=_pair, default="1,2", metavar="I,J",
                    help="pca: the two components to plot, from 1")
     p.add_argument("--curve", action="store_true",
                    help="pca: draw the C1 morph through the shapes, in their order")
