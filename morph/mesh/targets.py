@@ -143,11 +143,12 @@ def morph_targets(morph: KeyframeMorph, ts: np.ndarray, fps: float, *, kind: str
     lo, hi = frames.min(axis=(0, 1)), frames.max(axis=(0, 1))
     tol = rel * float(np.linalg.norm(hi - lo))
     span = morph.frame_span()
+    u = _basis(span) if span is not None and kind in ("auto", "span") else None
     if kind == "auto":  # exact whenever the morph allows it, with the fewer targets
         if weights_blend is not None:
             kind = "blend" if len(morph.keyframes) - 1 < len(frames) else "frames"
-        elif span is not None:
-            kind = "span" if 3 * _basis(span).shape[1] < len(frames) else "frames"
+        elif u is not None:
+            kind = "span" if 3 * u.shape[1] < len(frames) else "frames"
         else:
             kind = "compressed"
     if kind == "blend":
@@ -158,11 +159,10 @@ def morph_targets(morph: KeyframeMorph, ts: np.ndarray, fps: float, *, kind: str
         weights = weights_blend[:, 1:]
         names = [f"keyframe {j}" for j in range(1, len(morph.keyframes))]
     elif kind == "span":
-        if span is None:
+        if u is None:
             raise InvalidInputError(f"this morph's frames have no fixed span (space "
                                     f"{getattr(morph, 'space', '?')!r}); use compressed or "
                                     "frames targets")
-        u = _basis(span)
         coef = np.einsum("nc,fni->fci", u, diff)  # (F, r, 3)
         weights = coef.reshape(len(frames), -1)
         targets = np.zeros((3 * u.shape[1], len(base), 3))
