@@ -1,4 +1,5 @@
-"""The ``morph`` command line: animate, export, info, demo, figures.
+"""The ``morph`` command line: animate, export, info, modes, view, procrustes, plot, demo,
+figures.
 
 Every error is one line on stderr and exit code 2, with no traceback and no partial output.
 """
@@ -808,6 +809,30 @@ def cmd_view(args) -> int:
     return 0
 
 
+def cmd_procrustes(args) -> int:
+    from .analysis import landmark_shapes, procrustes
+    from .mesh import write_landmarks_csv, write_tps
+    from .output import AtomicFile
+
+    suffix = args.output.suffix.lower()
+    if suffix not in (".tps", ".csv", ".tsv"):
+        raise MorphError(f"{args.output}: aligned coordinates are written as .tps, .csv or "
+                         ".tsv")
+    if not _landmark_inputs(args.shapes):
+        raise MorphError("procrustes takes landmark files (.tps, .nts, .csv, .tsv)")
+    AtomicFile(args.output, inputs=args.shapes).discard()  # checked before any work
+    configs, names = landmark_shapes(args.shapes)
+    gpa = procrustes(configs, scaling=args.scaling)
+    coords = gpa.tangent + gpa.consensus if args.tangent else gpa.aligned
+    write = write_tps if suffix == ".tps" else write_landmarks_csv
+    write(args.output, coords, names, inputs=args.shapes)
+    state = "converged" if gpa.converged else "NOT converged"
+    print(f"wrote {args.output} ({len(coords)} aligned configurations, {args.scaling} "
+          f"Procrustes, {state} in {gpa.n_iter} iterations; distances to the consensus "
+          f"{gpa.distances.min():.4f}..{gpa.distances.max():.4f} rad)")
+    return 0
+
+
 def cmd_plot(args) -> int:
     from .analysis import landmark_shapes
     from .mesh import LandmarkMorph, MeshMorph, load_keyframes, load_links, vertex_weights
@@ -899,6 +924,9 @@ EXAMPLES = {
     "view": """examples:
   morph view meshes/starfish/*.ply --compare linear --closed
   morph view meshes/limb/*.ply --space deformation --compare kendall""",
+    "procrustes": """examples:
+  morph procrustes meshes/fish/fish.tps -o aligned.tps
+  morph procrustes a.tps b.tps -o aligned.csv --scaling full --tangent""",
     "plot": """examples:
   morph plot distances meshes/tube/tube-*.ply -o distances.png
   morph plot pca specimens.tps -o pca.svg --curve
@@ -1013,6 +1041,19 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--size", type=_size, default=(960, 540), metavar="WxH",
                    help="window size")
     _add_look_options(p)
+
+    p = add("procrustes", cmd_procrustes,
+            "generalised Procrustes analysis of landmark files: write the aligned coordinates")
+    p.add_argument("shapes", nargs="+", type=Path, metavar="LANDMARKS",
+                   help="landmark files (.tps, .nts, .csv, .tsv: every specimen)")
+    p.add_argument("-o", "--output", required=True, type=Path, metavar="OUT",
+                   help="the aligned coordinates: .tps, .csv or .tsv")
+    p.add_argument("--scaling", default="partial", choices=("partial", "full"),
+                   help="partial (unit centroid size, as geomorph's gpagen) or full "
+                        "(each scaled onto the consensus, as shapes::procGPA)")
+    p.add_argument("--tangent", action="store_true",
+                   help="write the Procrustes tangent coordinates (projected onto the "
+                        "tangent space at the consensus, plus the consensus)")
 
     p = add("plot", cmd_plot, "pictures of a shape set: distance heatmap, MDS, PCA scores, "
                               "scree plot, modes of variation")

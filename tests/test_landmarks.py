@@ -446,3 +446,22 @@ def test_corrupt_landmark_and_gltf_files_give_one_line(tmp_path, capsys, name):
     assert main(["info", str(path)]) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err and name in err
+
+
+def test_procrustes_command_writes_aligned_coordinates_that_read_back(tmp_path, capsys):
+    """Aligned coordinates are centred (negatives everywhere): written as TPS they read back as
+    coordinates, not as missing landmarks; equal to procrustes() of the file."""
+    from morph import example_landmarks
+    from morph.cli import main
+
+    tps = example_landmarks("fish")[0]
+    for suffix, extra in ((".tps", []), (".csv", ["--scaling", "full", "--tangent"])):
+        out = tmp_path / f"a{suffix}"
+        assert main(["procrustes", str(tps), "-o", str(out), *extra]) == 0
+        back = load_landmarks(out)
+        gpa = procrustes([tps], scaling="full" if extra else "partial")
+        expected = gpa.tangent + gpa.consensus if extra else gpa.aligned
+        np.testing.assert_allclose(back.coords, expected, atol=1e-9)
+        assert back.ids == load_landmarks(tps).ids
+    assert "converged" in capsys.readouterr().out
+    assert main(["procrustes", str(tps), "-o", str(tmp_path / "a.png")]) == 2

@@ -4,8 +4,10 @@
   coordinates, then optional ``IMAGE=``, ``ID=``, ``SCALE=`` (coordinates are multiplied by
   it), ``COMMENT=``. ``CURVES=c`` blocks of ``POINTS=m`` semilandmarks are appended to the
   landmarks (``curves="keep"``) or rejected (``curves="reject"``). tpsDig writes missing
-  landmarks as negative coordinates: in 2-D files they are an error naming the specimen and the
-  landmark (``negative_missing=False`` keeps them as coordinates).
+  landmarks as negative coordinates: in a 2-D file in image coordinates (fewer than a quarter
+  of its landmarks have a negative coordinate) they are an error naming the specimen and the
+  landmark; centred data such as Procrustes coordinates keeps its negatives
+  (``negative_missing`` forces either reading).
 - **NTS** (Rohlf's NTSYSpc): a header ``1 n[L] p[L] missing [missing-code] [DIM=d]`` (comments
   start with ``"`` or ``'``), optional row and column labels, then n × p values.
 - **CSV/TSV**: one specimen per row, ``x1,y1,x2,y2,...`` (or with z), with an optional first
@@ -35,6 +37,9 @@ __all__ = ["Landmarks", "load_landmarks", "write_tps", "write_landmarks_csv",
            "LANDMARK_SUFFIXES", "is_landmark_file"]
 
 LANDMARK_SUFFIXES = (".tps", ".nts", ".csv", ".tsv")
+#: A 2-D TPS file with fewer landmarks than this share having a negative coordinate is in image
+#: coordinates, where tpsDig writes missing landmarks as negative values.
+IMAGE_NEGATIVE_SHARE = 0.25
 _MISSING = {"na", "nan", "?", ""}
 
 
@@ -94,7 +99,8 @@ def load_landmarks(path: str | os.PathLike, *, curves: str = "keep",
         TPS curve semilandmarks: appended to the landmarks, or an error.
     negative_missing : bool, optional
         Negative coordinates are missing landmarks (tpsDig's convention). Default: in 2-D TPS
-        files only.
+        files in image coordinates (fewer than IMAGE_NEGATIVE_SHARE of the landmarks with a
+        negative coordinate).
     dim : {2, 3}, optional
         The dimension, for CSV files without a header that could be either.
 
@@ -231,7 +237,10 @@ def _read_tps(text: str, name: str, curves: str, negative_missing: bool | None):
                             f"expected {first} as in the first")
     coords = np.array(specimens, dtype=float).reshape(len(specimens), -1, dim or 2)
     if negative_missing is None:
-        negative_missing = dim == 2
+        # Image coordinates (tpsDig: pixels, never negative) flag missing landmarks by negative
+        # values; centred data (Procrustes coordinates) has negatives nearly everywhere.
+        negative_share = float((coords < 0).any(axis=2).mean()) if coords.size else 0.0
+        negative_missing = dim == 2 and negative_share < IMAGE_NEGATIVE_SHARE
     _check_complete(coords, ids, name, negative_missing)
     coords = coords * np.array(scales)[:, None, None]
     return coords, tuple(ids), tuple(images), n_curve or 0
