@@ -276,3 +276,33 @@ def test_background_writer_keeps_order_and_hands_back_errors():
             w.append(np.full((2, 2, 3), i, np.uint8))
     w.discard()
     assert bad.state == "discarded" and not w.thread.is_alive()
+
+
+def test_background_writer_discard_ends_a_blocked_write(monkeypatch):
+    """A write blocked on the encoder (a full pipe) does not hang discard: after STOP_WAIT the
+    writer is discarded under it, which ends the write."""
+    import threading
+
+    from morph.render.writers import BackgroundWriter
+
+    class Stuck:
+        def __init__(self):
+            self.release, self.calls, self.discards = threading.Event(), 0, 0
+
+        def append(self, img):
+            self.calls += 1
+            if self.calls > 1:
+                self.release.wait()  # like a write to an encoder that stopped reading
+                raise BrokenPipeError(32, "Broken pipe")
+
+        def discard(self):
+            self.discards += 1
+            self.release.set()
+
+    monkeypatch.setattr(BackgroundWriter, "STOP_WAIT", 0.2)
+    stuck = Stuck()
+    w = BackgroundWriter(stuck)
+    w.append(np.zeros((2, 2, 3), np.uint8))  # the first frame: in this thread
+    w.append(np.zeros((2, 2, 3), np.uint8))  # the second: blocks the writer thread
+    w.discard()
+    assert not w.thread.is_alive() and stuck.discards >= 1

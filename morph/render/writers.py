@@ -306,6 +306,10 @@ class BackgroundWriter:
     compression, the pipe to ffmpeg: all release the GIL) overlaps with rendering. Frames are
     written in order through a short queue; the file is the same as without the thread.
 
+    The first frame is written in the caller's thread, before the thread exists: the encoder
+    process starts there (``Popen`` with a ``preexec_fn`` is unsafe while other threads run),
+    and render workers are forked before it (a fork copies only the forking thread).
+
     Parameters
     ----------
     writer : Writer
@@ -313,16 +317,18 @@ class BackgroundWriter:
         Frames waiting at most (memory: depth pictures).
     """
 
+    #: Seconds to wait for the thread to finish its frame when discarding, before the writer is
+    #: discarded under it (which ends a write blocked on the encoder's pipe).
+    STOP_WAIT = 2.0
+
     def __init__(self, writer: Writer, depth: int = 4):
         import queue
-        import threading
 
         self.writer = writer
         self.queue: queue.Queue = queue.Queue(maxsize=depth)
         self.error: BaseException | None = None
         self.stopped = False
-        self.thread = threading.Thread(target=self._run, name="morph-writer", daemon=True)
-        self.thread.start()
+        self.thread = None
 
     def _run(self) -> None:
         while True:
@@ -341,7 +347,13 @@ class BackgroundWriter:
 
     def append(self, rgb: np.ndarray) -> None:
         import queue
+        import threading
 
+        if self.thread is None:
+            self.writer.append(rgb)
+            self.thread = threading.Thread(target=self._run, name="morph-writer", daemon=True)
+            self.thread.start()
+            return
         self._raise()
         while True:  # a bounded wait, so that a failed writer thread cannot block us
             try:
@@ -351,8 +363,9 @@ class BackgroundWriter:
                 self._raise()
 
     def commit(self) -> Path:
-        self.queue.put(None)
-        self.thread.join()
+        if self.thread is not None:
+            self.queue.put(None)
+            self.thread.join()
         self._raise()
         return self.writer.commit()
 
@@ -360,13 +373,17 @@ class BackgroundWriter:
         import queue
 
         self.stopped = True
-        while True:  # make room for the stop signal, then wait for the thread
-            try:
-                self.queue.get_nowait()
-            except queue.Empty:
-                break
-        self.queue.put(None)
-        self.thread.join()
+        if self.thread is not None:
+            while True:  # make room for the stop signal, then wait for the thread
+                try:
+                    self.queue.get_nowait()
+                except queue.Empty:
+                    break
+            self.queue.put(None)
+            self.thread.join(self.STOP_WAIT)
+            if self.thread.is_alive():  # blocked on the encoder: ending it frees the thread
+                self.writer.discard()
+                self.thread.join()
         self.writer.discard()
 
 
