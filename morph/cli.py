@@ -481,6 +481,22 @@ def cmd_export(args) -> int:
     return _export_sequence(args)
 
 
+def _export_frames(args, n_keyframes: int) -> int:
+    """Samples of an exported animation: ``--frames``, else ``--duration`` (default one second
+    per keyframe interval) at ``--fps``, with both ends for an open morph; checked against
+    MAX_FRAMES before anything is built."""
+    if args.frames:
+        n_frames = args.frames
+    else:
+        intervals = n_keyframes - (0 if args.closed else 1)
+        seconds = args.duration or float(max(intervals, 1))
+        n_frames = max(2, round(seconds * args.fps) + (0 if args.closed else 1))
+    if n_frames > MAX_FRAMES:
+        raise MorphError(f"{n_frames} frames requested, more than {MAX_FRAMES}; ask for fewer "
+                         "(--frames, --duration, --fps)")
+    return n_frames
+
+
 def _export_landmarks(args) -> int:
     """The landmark morph's configurations as one landmark file (a specimen per frame)."""
     from .analysis import landmark_shapes
@@ -495,8 +511,7 @@ def _export_landmarks(args) -> int:
     AtomicFile(args.output, inputs=args.keyframes).discard()  # checked before any work
     configs, _ = landmark_shapes(args.keyframes)
     morph = LandmarkMorph(configs, times=args.times, method=args.method, closed=args.closed)
-    n_frames = args.frames or max(2, round((args.duration or len(morph.times) - 1) * args.fps))
-    frames = morph.frames(morph.sample_times(n_frames))
+    frames = morph.frames(morph.sample_times(_export_frames(args, len(configs))))
     write = write_tps if suffix == ".tps" else write_landmarks_csv
     ids = [f"frame-{f:04d}" for f in range(len(frames))]
     write(args.output, frames, ids, inputs=args.keyframes)
@@ -541,15 +556,7 @@ def _export_animation(args) -> int:
         for option in ("targets", "tolerance"):
             if getattr(args, option) is not None:
                 raise MorphError(f"--{option}: only for glTF output (.glb, .gltf)")
-    if args.frames:
-        n_frames = args.frames
-    else:
-        intervals = _n_keyframes(args) - (0 if args.closed else 1)
-        seconds = args.duration or float(max(intervals, 1))
-        n_frames = max(2, round(seconds * args.fps) + (0 if args.closed else 1))
-    if n_frames > MAX_FRAMES:
-        raise MorphError(f"{n_frames} frames requested, more than {MAX_FRAMES}; ask for fewer "
-                         "(--frames, --duration, --fps)")
+    n_frames = _export_frames(args, _n_keyframes(args))
     # The output is checked before anything is built (then written atomically at the end).
     AtomicFile(args.output, inputs=args.keyframes).discard()
     morph = _build_morph(args)

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["Camera", "UP_AXES", "fit_view", "view_axes", "MARGIN"]
+__all__ = ["Camera", "UP_AXES", "fit_view", "view_axes", "support_values", "MARGIN"]
 
 UP_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 
@@ -133,6 +133,34 @@ def view_axes(camera: Camera) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return d, np.cross(u, d), u
 
 
+def support_values(frames: Iterable[np.ndarray], directions: np.ndarray,
+                   used: np.ndarray | None = None) -> np.ndarray:
+    """max_p p·w over the points of all frames, for each direction w (rows of ``directions``).
+
+    Parameters
+    ----------
+    frames : iterable of ndarray, each (N, 3) or a stack (F, N, 3); or one such ndarray
+    directions : ndarray, shape (D, 3)
+    used : ndarray of int, optional
+        The vertices to count (an unreferenced vertex is not drawn).
+
+    Returns
+    -------
+    ndarray, shape (D,)
+    """
+    support = np.full(len(directions), -np.inf)
+    if isinstance(frames, np.ndarray):
+        frames = [frames]
+    for x in frames:
+        # One (N, 3) frame or a stack (F, N, 3): the used vertices, as rows of points.
+        x = (x if used is None else x[..., used, :]).reshape(-1, 3)
+        if len(x):
+            support = np.maximum(support, (x @ directions.T).max(axis=0))
+    if not np.all(np.isfinite(support)):
+        raise InvalidInputError("no frames to render")
+    return support
+
+
 def fit_view(frames: Iterable[np.ndarray], camera: Camera, aspect: float,
              used: np.ndarray | None = None) -> tuple[Camera, np.ndarray]:
     """The camera that frames all ``frames`` (see the module docstring), and their bounds.
@@ -160,15 +188,7 @@ def fit_view(frames: Iterable[np.ndarray], camera: Camera, aspect: float,
     tan_h = (1 - 2 * MARGIN) * np.tan(half_v) * aspect
     fits = np.stack([d + r / tan_h, d - r / tan_h, d + u / tan_v, d - u / tan_v])
     axes = np.concatenate([np.eye(3), -np.eye(3), [r, -r, u, -u, d, -d], fits])  # (16, 3)
-    support = np.full(len(axes), -np.inf)
-    if isinstance(frames, np.ndarray):
-        frames = [frames]
-    for x in frames:
-        x = (x if used is None else x[..., used, :]).reshape(-1, 3)
-        if len(x):
-            support = np.maximum(support, (x @ axes.T).max(axis=0))
-    if not np.all(np.isfinite(support)):
-        raise InvalidInputError("no frames to render")
+    support = support_values(frames, axes, used)
     bounds = np.stack([-support[3:6], support[:3]])
     if camera.position is not None:
         return camera, bounds

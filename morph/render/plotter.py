@@ -48,7 +48,6 @@ class Scene:
                  camera: Camera, style: RenderStyle, *, off_screen: bool = True):
         import pyvista as pv
         w, h = style.size
-        self.faces = faces
         self.plotter = pv.Plotter(off_screen=off_screen, shape=(1, panels), window_size=(w, h),
                                   border=False)
         # No multisampling: on software GL it more than doubles the cost of a frame; the

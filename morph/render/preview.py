@@ -10,6 +10,7 @@ slider. A window needs a display: without one, :class:`Preview` raises a one-lin
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 from collections.abc import Sequence
@@ -65,8 +66,7 @@ class Preview:
         self.morphs = list(morphs)
         style = style or RenderStyle(size=(960, 540) if len(self.morphs) > 1 else (720, 540))
         if not style.labels:
-            style = RenderStyle(**{**style.__dict__,
-                                   "labels": tuple(map(morph_label, self.morphs))})
+            style = dataclasses.replace(style, labels=tuple(map(morph_label, self.morphs)))
         self.times = self.morphs[0].sample_times(n_frames)
         self.fps = float(fps)
         used = np.unique(self.morphs[0].faces)

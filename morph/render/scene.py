@@ -8,6 +8,7 @@ complete, so an error or an interrupt never leaves a partial file behind.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import os
@@ -21,7 +22,7 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..mesh import BLENDS, KeyframeMorph, LandmarkMorph
 from ..output import AtomicFile
-from .framing import UP_AXES, Camera, fit_view
+from .framing import UP_AXES, Camera, fit_view, support_values
 from .parallel import SceneSpec, available_cores, render_parallel
 from .plotter import Scene, label_color
 from .writers import BackgroundWriter, Mp4Writer, open_writer, output_kind
@@ -142,19 +143,8 @@ def frame_bounds(frames: Iterable[np.ndarray], used: np.ndarray | None = None) -
     -------
     ndarray, shape (2, 3)
     """
-    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
-    if isinstance(frames, np.ndarray):
-        frames = [frames]
-    for x in frames:
-        # One (N, 3) frame or a stack (F, N, 3): the used vertices, as rows of points.
-        x = (x if used is None else x[..., used, :]).reshape(-1, 3)
-        if not len(x):
-            continue
-        lo = np.minimum(lo, x.min(axis=0))
-        hi = np.maximum(hi, x.max(axis=0))
-    if not np.all(np.isfinite(lo)):
-        raise InvalidInputError("no frames to render")
-    return np.stack([lo, hi])
+    support = support_values(frames, np.concatenate([np.eye(3), -np.eye(3)]), used)
+    return np.stack([-support[3:], support[:3]])
 
 
 @dataclass(frozen=True)
@@ -406,8 +396,7 @@ def render_morph(
                 (x for m in morphs for x in m.iter_frames(ts, chunk=32)), camera, aspect, used)
             frames = zip(*(m.iter_frames(ts, chunk=16) for m in morphs), strict=True)
         if compare is not None and not style.labels:
-            style = RenderStyle(**{**style.__dict__,
-                                   "labels": (morph_label(morph), morph_label(compare))})
+            style = dataclasses.replace(style, labels=(morph_label(morph), morph_label(compare)))
         return render_frames(frames, morph.faces, writer, n_frames=n_frames, bounds=bounds,
                              fps=fps, camera=camera, style=style, quiet=quiet, jobs=jobs,
                              scheduler=scheduler,
@@ -470,8 +459,7 @@ def render_landmarks(
         if camera is None:
             camera = Camera(azimuth=90.0, elevation=0.0, up="y") if morph.dim == 2 else Camera()
         if compare is not None and not style.labels:
-            style = RenderStyle(**{**style.__dict__,
-                                   "labels": tuple(map(_landmark_label, morphs))})
+            style = dataclasses.replace(style, labels=tuple(map(_landmark_label, morphs)))
         links = np.empty((0, 2), np.int64) if links is None else np.asarray(links, np.int64)
         w, h = style.size
         camera, bounds = fit_view(stacks, camera, w / len(morphs) / h)
