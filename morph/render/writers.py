@@ -8,6 +8,7 @@ with their number), and ends with :meth:`commit` (check the result, move it into
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import struct
@@ -86,6 +87,19 @@ def check_mp4(path: Path) -> None:
         raise EncoderError(f"{path.name}: the MP4 written is incomplete (no index); "
                            "is the disk full?")
 
+
+#: The signals that stop a run (held where an interrupt must not land).
+_HELD = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
+
+
+@contextlib.contextmanager
+def _signals_held():
+    """SIGINT, SIGTERM and SIGHUP wait (at the OS) until the block ends, then are handled."""
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 class Writer:
     """The interface of the writers: frames in with :meth:`append`, then :meth:`commit` or
@@ -210,8 +224,7 @@ class Mp4Writer(Writer):
         self.log = tempfile.TemporaryFile()  # noqa: SIM115 - closed in commit/discard
         # Hold SIGTERM/SIGHUP/SIGINT until the encoder is ours to kill: an interrupt inside
         # Popen would leave it running, and it would write the temporary file again.
-        held = {signal.SIGTERM, signal.SIGHUP, signal.SIGINT}
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
         try:
             self.proc = subprocess.Popen(
                 cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=self.log,
@@ -331,6 +344,9 @@ class BackgroundWriter:
         self.thread = None
 
     def _run(self) -> None:
+        # Signals go to the main thread: there Python handles them, and a wait of the main
+        # thread is woken by them (delivered here, they would leave it asleep).
+        signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
         while True:
             img = self.queue.get()
             if img is None or self.stopped:
@@ -356,11 +372,14 @@ class BackgroundWriter:
             return
         self._raise()
         while True:  # a bounded wait, so that a failed writer thread cannot block us
-            try:
-                self.queue.put(rgb, timeout=0.1)
-                return
-            except queue.Full:
-                self._raise()
+            # An interrupt is taken between attempts, never inside the queue's locking.
+            with _signals_held():
+                try:
+                    self.queue.put(rgb, timeout=0.1)
+                    return
+                except queue.Full:
+                    pass
+            self._raise()
 
     def commit(self) -> Path:
         if self.thread is not None:
@@ -374,13 +393,14 @@ class BackgroundWriter:
 
         self.stopped = True
         if self.thread is not None:
-            while True:  # make room for the stop signal, then wait for the thread
-                try:
-                    self.queue.get_nowait()
-                except queue.Empty:
-                    break
-            self.queue.put(None)
-            self.thread.join(self.STOP_WAIT)
+            with _signals_held():  # the clean-up of an interrupt is not interrupted
+                while True:  # make room for the stop signal, then wait for the thread
+                    try:
+                        self.queue.get_nowait()
+                    except queue.Empty:
+                        break
+                self.queue.put(None)
+                self.thread.join(self.STOP_WAIT)
             if self.thread.is_alive():  # blocked on the encoder: ending it frees the thread
                 self.writer.discard()
                 self.thread.join()
