@@ -81,21 +81,55 @@ def test_vertex_trajectories_are_c1(keyframe_set, method, closed, timing):
 
 
 @pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
-def test_compact_frame_path_equals_expanded(generated, monkeypatch, closed):
-    """Frames from each segment's expanded basis (one GEMM), from its compact basis (one product
-    per frame, or when the expanded one is over budget) and the full-array oracle agree."""
-    from morph.mesh.segments import SegmentSpans
+def test_frame_paths_agree(generated, monkeypatch, closed):
+    """The three ways to multiply out frames agree with each other and with the full-array
+    oracle, in float64 and float32, for sorted and shuffled times: each segment's expanded
+    basis (one GEMM), its compact basis (one product per frame), and the compiled kernel."""
+    from morph.mesh import segments
+    from morph.mesh.basis_kernel import kernel_available
 
     m = MeshMorph(*generated, closed=closed)
     ts = np.linspace(m.times[0], m.times[-1], 61)
+    shuffled = np.random.default_rng(3).permutation(ts)
+    reference = m.reference_frames(ts)
     expanded = m.frames(ts)
     assert m.segments._expanded  # some segment had enough frames for its expanded basis
-    monkeypatch.setattr(SegmentSpans, "EXPANDED_CACHE_BYTES", 0)
+    np.testing.assert_allclose(expanded, reference, atol=1e-12)
+    results = {"expanded": (expanded, m.frames(shuffled), m.frames(ts, dtype=np.float32))}
+    monkeypatch.setattr(segments.SegmentSpans, "EXPANDED_SEGMENT_BYTES", 0)
     m2 = MeshMorph(*generated, closed=closed)
-    np.testing.assert_allclose(m2.frames(ts), expanded, atol=1e-12)
+    results["compact"] = (m2.frames(ts), m2.frames(shuffled), m2.frames(ts, dtype=np.float32))
     assert not m2.segments._expanded
-    np.testing.assert_allclose(m.frames(ts, dtype=np.float32), expanded, atol=1e-5)
-    np.testing.assert_allclose(m.frames(ts), m.reference_frames(ts), atol=1e-12)
+    assert kernel_available()
+    monkeypatch.setattr(segments, "KERNEL_MIN_VERTEX_FRAMES", 1)
+    m3 = MeshMorph(*generated, closed=closed)
+    results["kernel"] = (m3.frames(ts), m3.frames(shuffled), m3.frames(ts, dtype=np.float32))
+    assert not m3.segments._expanded
+    order = np.argsort(shuffled)
+    for name, (f64, mixed, f32) in results.items():
+        np.testing.assert_allclose(f64, reference, atol=1e-12, err_msg=name)
+        np.testing.assert_allclose(mixed[order], reference, atol=1e-12, err_msg=name)
+        assert f32.dtype == np.float32
+        np.testing.assert_allclose(f32, reference, atol=1e-5, err_msg=name)
+    np.testing.assert_allclose(m3.frame(ts[7]), reference[7], atol=1e-12)
+
+
+def test_kernel_threads_split_frames(monkeypatch):
+    """basis_products on several threads writes every frame as one thread does, and equals
+    the products done by numpy (random bases, segments and coefficients)."""
+    from morph.mesh import basis_kernel
+
+    rng = np.random.default_rng(0)
+    bases = rng.standard_normal((3, basis_kernel.ROWS, 501))
+    idx = rng.integers(0, 3, 37)
+    coef = rng.standard_normal((37, basis_kernel.ROWS, 3))
+    expect = np.einsum("fcn,fca->fna", bases[idx], coef)
+    monkeypatch.setattr(basis_kernel, "THREAD_MIN_VERTICES", 1)
+    for cores in (1, 2, 5):
+        monkeypatch.setattr(basis_kernel, "available_cores", lambda c=cores: c)
+        for dtype, tol in ((np.float64, 1e-12), (np.float32, 1e-5)):
+            out = basis_kernel.basis_products(bases, idx, coef, np.empty((37, 501, 3), dtype))
+            np.testing.assert_allclose(out, expect, atol=tol, rtol=tol)
 
 
 def test_linear_baseline_is_not_c1(generated):

@@ -45,7 +45,7 @@ def test_many_keyframes_are_reproduced_and_the_band_stays_bounded():
     np.testing.assert_allclose(m.frames(m.times), np.stack(keys), atol=1e-9)
     ts = np.linspace(0, 79, 37)
     np.testing.assert_allclose(m.frames(ts), m.reference_frames(ts), atol=1e-11)
-    assert max(b.shape[1] for b in m.segments.bases) == 13  # 4 control points + ones
+    assert m.segments.bases.shape[:2] == (79, 13)  # 4 control points + ones, per segment
     wts = spline_slope_weights(m.times, False)
     nf, nb = development_counts(wts, np.ones(79), False)
     assert max(nf.max(), nb.max()) < 35

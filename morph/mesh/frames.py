@@ -22,6 +22,7 @@ from numpy.typing import DTypeLike
 
 from ..curves import PiecewiseBezier, check_times, interpolate
 from ..errors import InvalidInputError
+from ..machine import physical_memory
 from ..manifolds import KendallShapes, Manifold
 from ..types import ArrayLike, MeshLike, PathLike, Weights
 from .io import (
@@ -34,7 +35,7 @@ from .io import (
 )
 from .weights import vertex_weights
 
-__all__ = ["KeyframeMorph", "MAX_FRAMES", "WEIGHTS", "physical_memory"]
+__all__ = ["KeyframeMorph", "MAX_FRAMES", "WEIGHTS"]
 
 #: The most frames one call may ask for (about an hour at 24 fps).
 MAX_FRAMES = 100_000
@@ -50,14 +51,6 @@ def _check_dtype(dtype) -> np.dtype:
     if dtype not in (np.dtype(np.float64), np.dtype(np.float32)):
         raise InvalidInputError(f"`dtype` must be float64 or float32, got {dtype}")
     return dtype
-
-
-def physical_memory() -> int:
-    """Bytes of physical memory (a huge number where it cannot be told)."""
-    try:
-        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):  # pragma: no cover - not POSIX
-        return 2**62
 
 
 def check_excursion(curve: PiecewiseBezier, measure, limit: float, what: str, hint: str) -> None:

@@ -25,17 +25,25 @@ from collections import OrderedDict
 import numpy as np
 
 from ..curves import PiecewiseBezier, bernstein, de_casteljau_batch
+from ..machine import physical_memory
 from ..manifolds import KeyframeSpan, rotation_from_cross
 from ..manifolds.base import sinc
-from .frames import physical_memory
+from .basis_kernel import (
+    KERNEL_MIN_VERTEX_FRAMES,
+    KERNEL_MIN_VERTICES,
+    ROWS,
+    basis_products,
+    kernel_available,
+)
 
 __all__ = ["SegmentSpans", "BLOCKS"]
 
-#: Control points of a cubic segment: the most any segment has (12 coefficient rows).
+#: Control points of a cubic segment: the most any segment has (12 coefficient rows; a basis
+#: has one more, the ones).
 BLOCKS = 4
-_ROWS = 3 * BLOCKS
+_COEF_ROWS = 3 * BLOCKS
 #: Unit coefficients: control point c of a segment is the identity block at rows 3c..3c+2.
-_UNIT = np.zeros((BLOCKS, _ROWS, 3))
+_UNIT = np.zeros((BLOCKS, _COEF_ROWS, 3))
 for _c in range(BLOCKS):
     _UNIT[_c, 3 * _c : 3 * _c + 3] = np.eye(3)
 
@@ -58,19 +66,22 @@ class SegmentSpans:
     times : ndarray, shape (S + 1,)
     closed : bool
     degrees, reference_degrees : ndarray of int, shape (S,)
-    bases : list of ndarray
-        Segment k's control points side by side and a column of ones, (N, 3 (d_k + 1) + 1):
-        column 3c + a is coordinate a of control point c (the ones add a frame's offset in
-        the same product).
+    bases : ndarray, shape (S, 13, N)
+        Segment k's basis, transposed: row 3c + a is coordinate a of control point c, rows
+        up to 12 are zero for segments of lower degree, and row 12 is ones (it adds a frame's
+        offset in the same product). A frame is ``bases[k].T @ W``, W of shape (13, 3).
     grams, reference_cross : ndarray, shape (S, 12, 12)
         B^T M B and B^T M R per segment, zero-padded to four blocks.
     """
 
     #: Bytes of Kronecker-expanded bases kept (least recently used dropped first): at most
-    #: 1 GiB and a sixteenth of the machine's memory. A segment's is ~936 bytes per vertex.
-    EXPANDED_CACHE_BYTES = min(2**30, physical_memory() // 16)
-    #: From this many frames of one segment on, they come from one GEMM with the segment's
-    #: Kronecker-expanded basis (else one small product per frame).
+    #: 64 MiB and a sixty-fourth of the machine's memory. Only small meshes use them: a
+    #: segment's is ~936 bytes per vertex, and at most EXPANDED_SEGMENT_BYTES.
+    EXPANDED_CACHE_BYTES = min(2**26, physical_memory() // 64)
+    EXPANDED_SEGMENT_BYTES = 2**24
+    #: From this many frames of one segment on (in a call below the kernel's size), they come
+    #: from one GEMM with the segment's Kronecker-expanded basis (else one small product per
+    #: frame).
     EXPANDED_MIN_FRAMES = 12
 
     def __init__(self, shape_curve: PiecewiseBezier, reference_curve: PiecewiseBezier,
@@ -79,24 +90,24 @@ class SegmentSpans:
         n_seg = len(shape_curve.segments)
         self.degrees = np.array([len(b) - 1 for b in shape_curve.segments])
         self.reference_degrees = np.array([len(r) - 1 for r in reference_curve.segments])
-        self.grams = np.zeros((n_seg, _ROWS, _ROWS))
-        self.reference_cross = np.zeros((n_seg, _ROWS, _ROWS))
-        self.bases = []
+        self.grams = np.zeros((n_seg, _COEF_ROWS, _COEF_ROWS))
+        self.reference_cross = np.zeros((n_seg, _COEF_ROWS, _COEF_ROWS))
+        n = shape_curve.segments[0].shape[1]
+        self.bases = np.zeros((n_seg, ROWS, n))  # rows 3c + a, zeros, then the ones
+        self.bases[:, -1] = 1.0
         for k, (b, r) in enumerate(zip(shape_curve.segments, reference_curve.segments,
                                        strict=True)):
-            n = b.shape[1]
-            nb, nr = 3 * len(b), 3 * len(r)
-            basis = np.empty((n, nb + 1))
-            basis[:, :nb] = b.transpose(1, 0, 2).reshape(n, nb)
-            basis[:, nb] = 1.0
-            weighted = weights[:, None] * basis[:, :nb]
-            self.grams[k, :nb, :nb] = basis[:, :nb].T @ weighted
-            self.reference_cross[k, :nb, :nr] = weighted.T @ r.transpose(1, 0, 2).reshape(n, -1)
-            self.bases.append(basis)
+            nb = 3 * len(b)
+            basis = self.bases[k, :nb]
+            basis[:] = b.transpose(0, 2, 1).reshape(nb, n)
+            weighted = basis * weights
+            self.grams[k, :nb, :nb] = weighted @ basis.T
+            ref = r.transpose(1, 0, 2).reshape(n, -1)
+            self.reference_cross[k, :nb, : ref.shape[1]] = weighted @ ref
         self._expanded: OrderedDict = OrderedDict()
         # De Casteljau's first level runs along the geodesics between consecutive control
         # points, which do not depend on s: their Logs (coefficients) are computed once.
-        self.first_logs = np.zeros((n_seg, BLOCKS - 1, _ROWS, 3))
+        self.first_logs = np.zeros((n_seg, BLOCKS - 1, _COEF_ROWS, 3))
         for d in np.unique(self.degrees):
             sel = np.flatnonzero(self.degrees == d)
             span = KeyframeSpan.from_gram(self.grams[sel][:, None])
@@ -107,18 +118,18 @@ class SegmentSpans:
 
     @property
     def n_vertices(self) -> int:
-        return self.bases[0].shape[0]
+        return self.bases.shape[2]
 
     def control_points(self, k: int) -> np.ndarray:
         """Control pre-shapes of segment k, shape (d + 1, N, 3)."""
-        basis = self.bases[k][:, :-1]
-        return basis.reshape(len(basis), -1, 3).transpose(1, 0, 2)
+        rows = 3 * (self.degrees[k] + 1)
+        return self.bases[k, :rows].reshape(-1, 3, self.n_vertices).transpose(0, 2, 1)
 
     def coefficients(self, idx: np.ndarray, s: np.ndarray) -> np.ndarray:
         """Gauge-fixed coefficients Z (F, 12, 3) of the shape curve at segments idx and local
         parameters s (:func:`~morph.curves.segment_index`): the pre-shape of frame f is
         ``bases[idx[f]][:, :-1] @ Z[f, :3 (d + 1)]``."""
-        z = np.empty((len(s), _ROWS, 3))
+        z = np.empty((len(s), _COEF_ROWS, 3))
         deg = self.degrees[idx]
         for d in np.unique(deg):
             sel = np.flatnonzero(deg == d)
@@ -131,7 +142,7 @@ class SegmentSpans:
             z[sel] = de_casteljau_batch(span, level, s[sel])
         # The reference curve's point as coefficients over its own control points (Bernstein
         # weights times identity blocks), then the rotation onto it.
-        ref = np.zeros((len(s), _ROWS, 3))
+        ref = np.zeros((len(s), _COEF_ROWS, 3))
         rdeg = self.reference_degrees[idx]
         for d in np.unique(rdeg):
             sel = np.flatnonzero(rdeg == d)
@@ -141,24 +152,32 @@ class SegmentSpans:
 
     def vertices(self, idx: np.ndarray, b: np.ndarray, offset: np.ndarray,
                  dtype: np.dtype) -> np.ndarray:
-        """Frames ``bases[idx[f]] @ b[f] + offset[f]``, shape (F, N, 3), in ``dtype``.
+        """Frames ``bases[idx[f]].T @ [b[f]; offset[f]]``, shape (F, N, 3), in ``dtype``.
 
-        b : (F, 12, 3) coefficients, offset : (F, 3). Frames of one segment come from one GEMM.
+        b : (F, 12, 3) coefficients (zero below a segment's rows), offset : (F, 3).
+
+        Large calls (:data:`~morph.mesh.basis_kernel.KERNEL_MIN_VERTICES` vertices, or
+        :data:`~morph.mesh.basis_kernel.KERNEL_MIN_VERTEX_FRAMES` written) go through the
+        compiled kernel of :mod:`morph.mesh.basis_kernel`, all frames at once. Smaller ones
+        through numpy: the frames of one segment from one GEMM with its Kronecker-expanded
+        basis (small meshes, cached), else one small product per frame.
         """
         n = self.n_vertices
-        out = np.empty((len(idx), n, 3), dtype=dtype)
+        f = len(idx)
+        out = np.empty((f, n, 3), dtype=dtype)
+        coef = np.concatenate([b, offset[:, None, :]], axis=1)
+        if (n >= KERNEL_MIN_VERTICES or f * n >= KERNEL_MIN_VERTEX_FRAMES) and kernel_available():
+            return basis_products(self.bases, idx, coef, out)
+        coef = coef.astype(dtype, copy=False)
         order = np.argsort(idx, kind="stable")
         bounds = np.flatnonzero(np.diff(idx[order])) + 1
         for group in np.split(order, bounds):
             if group.size == 0:
                 continue
             k = int(idx[group[0]])
-            rows = 3 * (self.degrees[k] + 1)
-            coef = b[group, :rows].astype(dtype, copy=False)
             if (len(group) >= self.EXPANDED_MIN_FRAMES
-                    and self._expanded_bytes(k, dtype) <= self.EXPANDED_CACHE_BYTES):
-                flat = np.concatenate([coef.reshape(len(group), -1),
-                                       offset[group].astype(dtype, copy=False)], axis=1)
+                    and self._expanded_bytes(dtype) <= self.EXPANDED_SEGMENT_BYTES):
+                flat = coef[group].reshape(len(group), -1)
                 first = int(group[0])
                 if group[-1] - first + 1 == len(group):  # consecutive frames: straight into out
                     np.matmul(flat, self._expanded_basis(k, dtype),
@@ -166,34 +185,26 @@ class SegmentSpans:
                 else:
                     out[group] = (flat @ self._expanded_basis(k, dtype)).reshape(-1, n, 3)
             else:  # one small product per frame, offset included, written in place
-                basis = self.bases[k].astype(dtype, copy=False)
-                for f, c in zip(group, coef, strict=True):
-                    np.matmul(basis, np.vstack([c, offset[f]]).astype(dtype, copy=False),
-                              out=out[f])
+                basis = self.bases[k].astype(dtype, copy=False).T
+                for i in group:
+                    np.matmul(basis, coef[i], out=out[i])
         return out
 
-    def _expanded_bytes(self, k: int, dtype: np.dtype) -> int:
-        n, cols = self.bases[k].shape
-        cols -= 1
-        return (3 * cols + 3) * 3 * n * np.dtype(dtype).itemsize
+    def _expanded_bytes(self, dtype: np.dtype) -> int:
+        return 3 * ROWS * 3 * self.n_vertices * np.dtype(dtype).itemsize
 
     def _expanded_basis(self, k: int, dtype: np.dtype) -> np.ndarray:
-        """Segment k's basis Kronecker-expanded, E[(3c + a, j), (n, i)] = B_c[n, a] δ_ij, with
-        three rows of ones for the offset: a whole frame is one row times it."""
+        """Segment k's basis Kronecker-expanded, E[(c, j), (n, i)] = bases[k, c, n] δ_ij: a
+        whole frame is its coefficients (13 × 3, flattened) times it."""
         key = (k, np.dtype(dtype))
         if key in self._expanded:
             self._expanded.move_to_end(key)
             return self._expanded[key]
-        basis = self.bases[k][:, :-1]
-        n, cols = basis.shape
-        expanded = np.zeros((cols, 3, n, 3), dtype=dtype)
+        n = self.n_vertices
+        expanded = np.zeros((ROWS, 3, n, 3), dtype=dtype)
         for i in range(3):
-            expanded[:, i, :, i] = basis.T
-        ones = np.zeros((3, n, 3), dtype=dtype)
-        for i in range(3):
-            ones[i, :, i] = 1.0
-        matrix = np.concatenate([expanded.reshape(3 * cols, 3 * n), ones.reshape(3, 3 * n)])
-        self._expanded[key] = matrix
+            expanded[:, i, :, i] = self.bases[k]
+        self._expanded[key] = matrix = expanded.reshape(3 * ROWS, 3 * n)
         while sum(m.nbytes for m in self._expanded.values()) > self.EXPANDED_CACHE_BYTES:
             self._expanded.popitem(last=False)
         return matrix

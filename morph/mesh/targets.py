@@ -36,7 +36,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidInputError
-from .frames import KeyframeMorph, physical_memory
+from ..machine import physical_memory
+from .frames import KeyframeMorph
 from .normals import VertexNormals
 
 __all__ = ["MorphTargets", "morph_targets", "TARGET_KINDS", "DEFAULT_TOLERANCE"]
