@@ -265,3 +265,15 @@ def test_fast_kabsch_rotation_reports_non_unique_rotations():
     with pytest.raises(CutLocusError, match="mine"):
         rotation_from_cross(c, "mine")
     rotation_from_cross(c)  # no check asked for: some rotation
+
+
+def test_quat_to_matrix_matches_scipy():
+    """The closed-form quaternion-to-matrix conversion equals scipy's ``Rotation.from_quat``
+    (which normalises) on unit and non-unit quaternions, and keeps batch shapes."""
+    from morph.manifolds.so3 import quat_to_matrix
+
+    rng = np.random.default_rng(4)
+    q = rng.standard_normal((5, 7, 4)) * rng.uniform(0.1, 10, (5, 7, 1))
+    expect = Rotation.from_quat(q.reshape(-1, 4)).as_matrix().reshape(5, 7, 3, 3)
+    np.testing.assert_allclose(quat_to_matrix(q), expect, atol=1e-14)
+    assert quat_to_matrix(np.array([0.0, 0.0, 0.0, 1.0])).shape == (3, 3)

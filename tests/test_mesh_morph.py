@@ -85,8 +85,7 @@ def test_frame_paths_agree(generated, monkeypatch, closed):
     """The three ways to multiply out frames agree with each other and with the full-array
     oracle, in float64 and float32, for sorted and shuffled times: each segment's expanded
     basis (one GEMM), its compact basis (one product per frame), and the compiled kernel."""
-    from morph.mesh import segments
-    from morph.mesh.basis_kernel import kernel_available
+    from morph.mesh import basis_kernel, segments
 
     m = MeshMorph(*generated, closed=closed)
     ts = np.linspace(m.times[0], m.times[-1], 61)
@@ -100,8 +99,8 @@ def test_frame_paths_agree(generated, monkeypatch, closed):
     m2 = MeshMorph(*generated, closed=closed)
     results["compact"] = (m2.frames(ts), m2.frames(shuffled), m2.frames(ts, dtype=np.float32))
     assert not m2.segments._expanded
-    assert kernel_available()
-    monkeypatch.setattr(segments, "KERNEL_MIN_VERTEX_FRAMES", 1)
+    assert basis_kernel.kernel_available()
+    monkeypatch.setattr(basis_kernel, "KERNEL_MIN_VERTEX_FRAMES", 1)
     m3 = MeshMorph(*generated, closed=closed)
     results["kernel"] = (m3.frames(ts), m3.frames(shuffled), m3.frames(ts, dtype=np.float32))
     assert not m3.segments._expanded
@@ -112,6 +111,64 @@ def test_frame_paths_agree(generated, monkeypatch, closed):
         assert f32.dtype == np.float32
         np.testing.assert_allclose(f32, reference, atol=1e-5, err_msg=name)
     np.testing.assert_allclose(m3.frame(ts[7]), reference[7], atol=1e-12)
+
+
+@pytest.mark.parametrize("method", SHAPE_METHODS)
+@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+def test_compiled_coefficients_equal_numpy(keyframe_set, method, closed, monkeypatch):
+    """The compiled shape coefficients (geodesic de Casteljau in each segment's span, Newton
+    polar factors) equal the vectorised numpy ones to rounding, for every curve method (cubic
+    and geodesic segments), at shuffled times including the knots; and a large call gives
+    the oracle's frames through them."""
+    from morph.curves import segment_index
+    from morph.mesh import basis_kernel
+    from morph.mesh.coefficient_kernel import shape_coefficients
+
+    keys, faces = keyframe_set
+    m = MeshMorph(keys, faces, method=method, closed=closed)
+    seg = m.segments
+    rng = np.random.default_rng(5)
+    ts = rng.permutation(np.concatenate([m.times, rng.uniform(m.times[0], m.times[-1], 50)]))
+    idx, s = segment_index(m.times, m.closed, ts)
+    numpy_z = seg.coefficients(idx, s)  # a small call: numpy
+    z = shape_coefficients(seg.grams, seg.reference_cross, seg.first_logs, seg.first_angles,
+                           seg.degrees, seg.reference_degrees, idx, s)
+    assert z is not None
+    np.testing.assert_allclose(z, numpy_z, atol=1e-13, rtol=0)
+    monkeypatch.setattr(basis_kernel, "KERNEL_MIN_VERTEX_FRAMES", 1)
+    np.testing.assert_allclose(m.frames(ts), m.reference_frames(ts),
+                               atol=1e-10 * np.abs(np.stack(keys)).max(), rtol=0)
+
+
+def test_compiled_polar_factor_and_its_limits():
+    """The compiled Newton polar factor equals the SVD's U V^T on random matrices of SO(3)'s
+    side; it declines (so numpy's SVD decides) reflections, rank-deficient and zero ones."""
+    from morph.manifolds import kabsch_from_cross
+    from morph.mesh import coefficient_kernel
+
+    coefficient_kernel._kernel()  # compiles the helpers in place
+    rng = np.random.default_rng(2)
+    r = np.empty((3, 3))
+    for _ in range(200):
+        c = Rotation.random(random_state=rng).as_matrix() @ np.diag(rng.uniform(0.05, 3, 3))
+        c = c @ Rotation.random(random_state=rng).as_matrix()
+        assert coefficient_kernel._polar(c, r)
+        np.testing.assert_allclose(r, kabsch_from_cross(c)[0], atol=1e-13)
+    for c in (np.diag([1.0, 1.0, -1.0]), np.diag([1.0, 1.0, 0.0]), np.zeros((3, 3))):
+        assert not coefficient_kernel._polar(c, r)
+
+
+def test_cut_locus_falls_back_to_numpy(generated, monkeypatch):
+    """Where the compiled coefficients decline a frame, the call is done by numpy: the same
+    frames (and numpy's errors where there are any)."""
+    from morph.mesh import basis_kernel, segments
+
+    m = MeshMorph(*generated)
+    ts = np.linspace(m.times[0], m.times[-1], 17)
+    expect = m.frames(ts)
+    monkeypatch.setattr(basis_kernel, "KERNEL_MIN_VERTEX_FRAMES", 1)
+    monkeypatch.setattr(segments, "shape_coefficients", lambda *args: None)
+    np.testing.assert_allclose(m.frames(ts), expect, atol=1e-12)
 
 
 def test_kernel_threads_split_frames(monkeypatch):

@@ -22,7 +22,7 @@ from math import comb
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..manifolds.so3 import matrix_to_quat, quat_to_matrix
+from ..manifolds.so3 import matrix_to_quat, quat_components_to_matrix, quat_to_matrix
 from .composite import PiecewiseBezier
 
 __all__ = ["BernsteinCurve", "QuaternionCurve", "bernstein", "GATHER_MAX", "QUATERNION_FORMS"]
@@ -214,17 +214,8 @@ def _dot4(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def _components_to_matrix(q: np.ndarray) -> np.ndarray:
     """Rotation matrices (T, F, 3, 3) of component-major quaternions (T, 4, F) (x, y, z, w),
-    normalised on the way: R = I - 2/|q|^2 (...)."""
-    x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    k = 2.0 / (x * x + y * y + z * z + w * w)
-    out = np.empty(x.shape + (3, 3))
-    xx, yy, zz = k * x * x, k * y * y, k * z * z
-    xy, xz, yz = k * x * y, k * x * z, k * y * z
-    wx, wy, wz = k * w * x, k * w * y, k * w * z
-    out[..., 0, 0], out[..., 0, 1], out[..., 0, 2] = 1 - yy - zz, xy - wz, xz + wy
-    out[..., 1, 0], out[..., 1, 1], out[..., 1, 2] = xy + wz, 1 - xx - zz, yz - wx
-    out[..., 2, 0], out[..., 2, 1], out[..., 2, 2] = xz - wy, yz + wx, 1 - xx - yy
-    return out
+    normalised on the way."""
+    return quat_components_to_matrix(q[:, 0], q[:, 1], q[:, 2], q[:, 3])
 
 
 def _slerp(q0: np.ndarray, q1: np.ndarray, s: np.ndarray, arc=None) -> np.ndarray:

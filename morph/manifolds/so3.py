@@ -8,7 +8,7 @@ from ..errors import CutLocusError, NotOnManifoldError
 from .base import Manifold
 
 __all__ = ["SO3", "rotvec_to_matrix", "matrix_to_rotvec", "matrix_to_quat",
-           "quat_to_matrix"]
+           "quat_to_matrix", "quat_components_to_matrix"]
 
 #: Rotations whose relative angle is closer than this to pi have no unique Log.
 HALF_TURN_TOL = 1e-9
@@ -56,14 +56,25 @@ def matrix_to_quat(r: np.ndarray) -> np.ndarray:
 
 
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:
-    """Rotation matrices of unit quaternions (x, y, z, w), shape (..., 4) -> (..., 3, 3)."""
-    from scipy.spatial.transform import Rotation
-
+    """Rotation matrices of quaternions (x, y, z, w), shape (..., 4) -> (..., 3, 3), normalised
+    on the way (as scipy's ``Rotation.from_quat``; a closed form, without its per-call cost)."""
     q = np.asarray(q, dtype=float)
-    flat = q.reshape(-1, 4)
-    if len(flat) == 0:
-        return np.zeros(q.shape[:-1] + (3, 3))
-    return Rotation.from_quat(flat).as_matrix().reshape(q.shape[:-1] + (3, 3))
+    return quat_components_to_matrix(q[..., 0], q[..., 1], q[..., 2], q[..., 3])
+
+
+def quat_components_to_matrix(x: np.ndarray, y: np.ndarray, z: np.ndarray,
+                              w: np.ndarray) -> np.ndarray:
+    r"""Rotation matrices (..., 3, 3) of quaternions given by their components (each (...)),
+    normalised: :math:`R = I + \frac{2}{|q|^2}\,(w [v]_\times + [v]_\times^2)`, v = (x, y, z)."""
+    k = 2.0 / (x * x + y * y + z * z + w * w)
+    out = np.empty(np.shape(x) + (3, 3))
+    xx, yy, zz = k * x * x, k * y * y, k * z * z
+    xy, xz, yz = k * x * y, k * x * z, k * y * z
+    wx, wy, wz = k * w * x, k * w * y, k * w * z
+    out[..., 0, 0], out[..., 0, 1], out[..., 0, 2] = 1 - yy - zz, xy - wz, xz + wy
+    out[..., 1, 0], out[..., 1, 1], out[..., 1, 2] = xy + wz, 1 - xx - zz, yz - wx
+    out[..., 2, 0], out[..., 2, 1], out[..., 2, 2] = xz - wy, yz + wx, 1 - xx - yy
+    return out
 
 
 def matrix_to_rotvec(r: np.ndarray) -> np.ndarray:

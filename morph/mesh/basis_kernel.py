@@ -30,7 +30,7 @@ import numpy as np
 from ..machine import available_cores
 
 __all__ = ["ROWS", "KERNEL_MIN_VERTICES", "KERNEL_MIN_VERTEX_FRAMES", "kernel_available",
-           "basis_products"]
+           "basis_products", "compiled", "use_kernel"]
 
 #: Rows of a segment basis: three per control point of a cubic, then the ones of the offset.
 ROWS = 13
@@ -70,14 +70,30 @@ def _products(bases, idx, coef, out, f0, f1):  # pragma: no cover - compiled by 
 
 
 @cache
-def _compiled():
-    """The compiled kernel, or None where numba cannot be imported."""
+def compiled(kernel, *helpers):
+    """``kernel`` compiled by numba (in nopython mode, the GIL released, machine code cached on
+    disk), or None where numba cannot be imported. ``helpers``, the plain functions it calls,
+    are compiled first and put in place of their names in their module, which is how numba
+    finds them (and caches the kernel: a closure over them would be recompiled every time)."""
     try:
         import numba
     except ImportError:  # pragma: no cover - numba is a dependency
         return None
-    return numba.njit(nogil=True, fastmath={"contract"}, boundscheck=False,
-                      cache=True)(_products)
+    jit = numba.njit(nogil=True, fastmath={"contract"}, boundscheck=False, cache=True)
+    for helper in helpers:
+        helper.__globals__[helper.__name__] = jit(helper)
+    return jit(kernel)
+
+
+def _compiled():
+    return compiled(_products)
+
+
+def use_kernel(n_vertices: int, n_frames: int) -> bool:
+    """Whether a call on meshes of ``n_vertices`` writing ``n_frames`` frames is large enough
+    for the compiled kernels (and they are available)."""
+    return ((n_vertices >= KERNEL_MIN_VERTICES
+             or n_vertices * n_frames >= KERNEL_MIN_VERTEX_FRAMES) and kernel_available())
 
 
 def kernel_available() -> bool:

@@ -28,13 +28,8 @@ from ..curves import PiecewiseBezier, bernstein, de_casteljau_batch
 from ..machine import physical_memory
 from ..manifolds import KeyframeSpan, rotation_from_cross
 from ..manifolds.base import sinc
-from .basis_kernel import (
-    KERNEL_MIN_VERTEX_FRAMES,
-    KERNEL_MIN_VERTICES,
-    ROWS,
-    basis_products,
-    kernel_available,
-)
+from .basis_kernel import ROWS, basis_products, use_kernel
+from .coefficient_kernel import shape_coefficients
 
 __all__ = ["SegmentSpans", "BLOCKS"]
 
@@ -128,7 +123,18 @@ class SegmentSpans:
     def coefficients(self, idx: np.ndarray, s: np.ndarray) -> np.ndarray:
         """Gauge-fixed coefficients Z (F, 12, 3) of the shape curve at segments idx and local
         parameters s (:func:`~morph.curves.segment_index`): the pre-shape of frame f is
-        ``bases[idx[f]][:, :-1] @ Z[f, :3 (d + 1)]``."""
+        ``bases[idx[f]][:, :-1] @ Z[f, :3 (d + 1)]``.
+
+        Calls that multiply out through the compiled kernel compute these compiled too
+        (:mod:`morph.mesh.coefficient_kernel`, the same arithmetic), unless a de Casteljau
+        alignment is not unique: numpy then raises the error that names it.
+        """
+        if use_kernel(self.n_vertices, len(s)):
+            z = shape_coefficients(self.grams, self.reference_cross, self.first_logs,
+                                   self.first_angles, self.degrees, self.reference_degrees,
+                                   idx, s)
+            if z is not None:
+                return z
         z = np.empty((len(s), _COEF_ROWS, 3))
         deg = self.degrees[idx]
         for d in np.unique(deg):
@@ -156,17 +162,16 @@ class SegmentSpans:
 
         b : (F, 12, 3) coefficients (zero below a segment's rows), offset : (F, 3).
 
-        Large calls (:data:`~morph.mesh.basis_kernel.KERNEL_MIN_VERTICES` vertices, or
-        :data:`~morph.mesh.basis_kernel.KERNEL_MIN_VERTEX_FRAMES` written) go through the
-        compiled kernel of :mod:`morph.mesh.basis_kernel`, all frames at once. Smaller ones
-        through numpy: the frames of one segment from one GEMM with its Kronecker-expanded
-        basis (small meshes, cached), else one small product per frame.
+        Large calls (:func:`~morph.mesh.basis_kernel.use_kernel`) go through the compiled
+        kernel of :mod:`morph.mesh.basis_kernel`, all frames at once. Smaller ones through
+        numpy: the frames of one segment from one GEMM with its Kronecker-expanded basis (small
+        meshes, cached), else one small product per frame.
         """
         n = self.n_vertices
         f = len(idx)
         out = np.empty((f, n, 3), dtype=dtype)
         coef = np.concatenate([b, offset[:, None, :]], axis=1)
-        if (n >= KERNEL_MIN_VERTICES or f * n >= KERNEL_MIN_VERTEX_FRAMES) and kernel_available():
+        if use_kernel(n, f):
             return basis_products(self.bases, idx, coef, out)
         coef = coef.astype(dtype, copy=False)
         order = np.argsort(idx, kind="stable")
