@@ -19,6 +19,7 @@ from _meshes import tube_keyframes
 from _timing import best_time
 
 from morph import MeshMorph, VertexBlend
+from morph.mesh import basis_kernel
 
 
 def frames_vs_linear_and_reference() -> None:
@@ -29,12 +30,15 @@ def frames_vs_linear_and_reference() -> None:
     lin = VertexBlend(keys, faces, method="linear")
     weights = lin.blend_curve(ts)  # (300, 6) hat-function weights
     flat = np.stack(keys).reshape(6, -1)
-    m.frames(ts[:2])  # build the cached basis outside the timing
+    kernel_sizes = basis_kernel.KERNEL_MIN_VERTICES, basis_kernel.KERNEL_MIN_VERTEX_FRAMES
+    m.frames(ts[:2])  # the compiled kernels loaded outside the timing
     t_fast = best_time(lambda: m.frames(ts), repeat=5)
     t_blend = best_time(lambda: weights @ flat, repeat=5)
+    # numpy alone (the compiled kernels off): one product per frame with the compact basis
+    basis_kernel.KERNEL_MIN_VERTICES = basis_kernel.KERNEL_MIN_VERTEX_FRAMES = 2**62
     compact = MeshMorph(keys, faces)
-    compact.segments.EXPANDED_CACHE_BYTES = 0  # force the one-product-per-frame path
     t_compact = best_time(lambda: compact.frames(ts), repeat=3)
+    basis_kernel.KERNEL_MIN_VERTICES, basis_kernel.KERNEL_MIN_VERTEX_FRAMES = kernel_sizes
     start = time.perf_counter()
     ref = m.reference_frames(ts)
     t_ref = time.perf_counter() - start
@@ -43,7 +47,7 @@ def frames_vs_linear_and_reference() -> None:
     print(f"  MeshMorph.frames            {t_fast:8.3f} s")
     print(f"  numpy linear blend (GEMM)   {t_blend:8.3f} s   ratio frames / blend = "
           f"{t_fast / t_blend:.2f}")
-    print(f"  frames, compact basis path  {t_compact:8.3f} s   ratio compact / blend = "
+    print(f"  frames, numpy only          {t_compact:8.3f} s   ratio numpy / blend = "
           f"{t_compact / t_blend:.2f}")
     print(f"  reference (full arrays)     {t_ref:8.3f} s   ratio reference / frames = "
           f"{t_ref / t_fast:.1f}   (max relative difference {err:.1e})")
@@ -63,7 +67,7 @@ def build_scaling() -> None:
 def lazy_memory() -> None:
     keys, faces = tube_keyframes(100_000, 6)
     m = MeshMorph(keys, faces)
-    m.frames(m.sample_times(2))  # basis built before measuring
+    m.frames(m.sample_times(2))  # kernels loaded before measuring
     print("Peak memory of iter_frames (chunk 16), N = 100,000, beyond the morph itself:")
     for f in (30, 3000):
         tracemalloc.start()

@@ -74,14 +74,25 @@ def frames() -> None:
 def single() -> None:
     keys, faces = tube_keyframes(100_000, 6)
     m = MeshMorph(keys, faces)
+    n = m.n_vertices
     ts = m.sample_times(300)
     m.frames(ts)
+    m.frame(ts[0])
     batch = best_time(lambda: m.frames(ts), repeat=5) / 300
     some = ts[::10]
-    one = best_time(lambda: [m.frame(t) for t in some], repeat=5) / len(some)
-    print(f"frame(t) at N = {m.n_vertices}: {one * 1e3:.2f} ms one at a time, "
-          f"{batch * 1e3:.2f} ms per frame in a batch of 300: ratio {one / batch:.2f} "
+    kept = best_time(lambda: [m.frame(t) for t in some], repeat=5) / len(some)
+    # A viewer shows a frame and drops it: its memory is reused for the next one.
+    dropped = best_time(lambda: [m.frame(t)[0, 0] for t in some], repeat=5) / len(some)
+    # The same allocations with no morph at all: a fresh 2.4 MB array per frame (4 KiB pages,
+    # faulted in as they are written) against one 720 MB batch (numpy asks for huge pages).
+    ones_kept = best_time(lambda: [np.ones((1, n, 3)) for _ in some], repeat=5) / len(some)
+    ones_batch = best_time(lambda: np.ones((300, n, 3)), repeat=5) / 300
+    print(f"frame(t) at N = {n}, against {batch * 1e3:.2f} ms per frame in a batch of 300:")
+    print(f"  frames dropped after use: {dropped * 1e3:.2f} ms each, ratio {dropped / batch:.2f} "
           "(target <= 3)")
+    print(f"  frames kept in a list:    {kept * 1e3:.2f} ms each, ratio {kept / batch:.2f}; "
+          f"np.ones of a frame kept: {ones_kept * 1e3:.2f} ms, {ones_kept / ones_batch:.2f}x "
+          "its share of one np.ones batch")
 
 
 def render() -> None:

@@ -140,6 +140,23 @@ def test_compiled_coefficients_equal_numpy(keyframe_set, method, closed, monkeyp
                                atol=1e-10 * np.abs(np.stack(keys)).max(), rtol=0)
 
 
+@pytest.mark.parametrize("method", SHAPE_METHODS)
+@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+def test_compiled_pose_equals_numpy(generated, method, closed):
+    """The compiled pose (Bernstein sums of the log-size and centroid, slerp de Casteljau of
+    the orientation) equals the numpy closed forms to rounding, knots included."""
+    from morph.curves import segment_index
+    from morph.mesh.pose_kernel import evaluate_pose
+
+    m = MeshMorph(*generated, method=method, closed=closed)
+    rng = np.random.default_rng(6)
+    ts = rng.permutation(np.concatenate([m.times, rng.uniform(m.times[0], m.times[-1], 40)]))
+    idx, s = segment_index(m.times, m.closed, ts)
+    for numpy_part, compiled_part in zip(m._pose(idx, s), evaluate_pose(m._pose_tables, idx, s),
+                                         strict=True):
+        np.testing.assert_allclose(compiled_part, numpy_part, atol=1e-14, rtol=0)
+
+
 def test_compiled_polar_factor_and_its_limits():
     """The compiled Newton polar factor equals the SVD's U V^T on random matrices of SO(3)'s
     side; it declines (so numpy's SVD decides) reflections, rank-deficient and zero ones."""
@@ -173,11 +190,12 @@ def test_cut_locus_falls_back_to_numpy(generated, monkeypatch):
 
 def test_kernel_threads_split_frames(monkeypatch):
     """basis_products on several threads writes every frame as one thread does, and equals
-    the products done by numpy (random bases, segments and coefficients)."""
+    the products done by numpy (random bases, their last row ones, segments and coefficients)."""
     from morph.mesh import basis_kernel
 
     rng = np.random.default_rng(0)
     bases = rng.standard_normal((3, basis_kernel.ROWS, 501))
+    bases[:, -1] = 1.0
     idx = rng.integers(0, 3, 37)
     coef = rng.standard_normal((37, basis_kernel.ROWS, 3))
     expect = np.einsum("fcn,fca->fna", bases[idx], coef)

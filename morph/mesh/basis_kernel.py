@@ -45,21 +45,20 @@ THREAD_MIN_VERTICES = 2**17
 def _products(bases, idx, coef, out, f0, f1):  # pragma: no cover - compiled by numba
     """out[f, 3v + a] = sum_c bases[idx[f], c, v] coef[f, c, a] for frames f in [f0, f1).
 
-    bases (S, ROWS, N) float64, idx (F,) int64, coef (F, ROWS, 3) float64, out (F, 3N).
+    bases (S, ROWS, N) float64, idx (F,) int64, coef (F, ROWS, 3) float64, out (F, 3N). The
+    last row of a basis is ones: its term is the offset coef[f, -1], added without reading it.
     """
     n = bases.shape[2]
     for f in range(f0, f1):
         b = bases[idx[f]]
         w = coef[f]
         o = out[f]
-        w0, w1, w2 = w[0, 0], w[0, 1], w[0, 2]
+        w0, w1, w2 = w[ROWS - 1, 0], w[ROWS - 1, 1], w[ROWS - 1, 2]
         # range(n) from 0: numba then knows v >= 0 (no negative-index wrap-around test), and
         # with ROWS a constant LLVM unrolls the c loop and vectorises this one.
         for v in range(n):
-            x = b[0, v] * w0
-            y = b[0, v] * w1
-            z = b[0, v] * w2
-            for c in range(1, ROWS):
+            x, y, z = w0, w1, w2
+            for c in range(ROWS - 1):
                 bc = b[c, v]
                 x += bc * w[c, 0]
                 y += bc * w[c, 1]

@@ -19,10 +19,10 @@ exactly; in between it is C1 because both curves are.
 The curves are built on full (N, 3) pre-shapes, each knot velocity from a bounded band of
 neighbouring keyframes (:func:`~morph.curves.velocities.development_counts`): linear in K and N.
 Evaluation: every point of a segment lies in the span of that segment's control points, so each
-segment is evaluated on 12 × 3 coefficients with a 12 × 12 Gram and its frames come out of one
-GEMM with its (N × 12) basis (:class:`~morph.mesh.segments.SegmentSpans`): the cost of a frame
-does not depend on K. :meth:`MeshMorph.reference_frames` is the straightforward evaluation on
-full vertex arrays; the tests check that both agree.
+segment is evaluated on 12 × 3 coefficients with a 12 × 12 Gram and its frames are its
+(N × 13) basis times them (:class:`~morph.mesh.segments.SegmentSpans`; compiled kernels for
+large calls): the cost of a frame does not depend on K. :meth:`MeshMorph.reference_frames` is
+the straightforward evaluation on full vertex arrays; the tests check that both agree.
 """
 
 from __future__ import annotations
@@ -36,8 +36,10 @@ from ..curves import METHODS, BernsteinCurve, PiecewiseBezier, QuaternionCurve, 
 from ..errors import CutLocusError, InvalidInputError, KeyframeError
 from ..manifolds import SO3, Euclidean, KendallShapes
 from ..types import ArrayLike, MeshLike, Weights
+from .basis_kernel import use_kernel
 from .deformation import DeformationField
 from .frames import KeyframeMorph, check_excursion
+from .pose_kernel import PoseTables, evaluate_pose
 from .segments import SegmentSpans
 
 __all__ = ["MeshMorph", "POSES", "SPACES", "align_in_sequence"]
@@ -250,6 +252,8 @@ class MeshMorph(KeyframeMorph):
         log_size, orientation, centroid = self._pose_evaluators
         size = np.ones(f) if log_size is None else np.exp(log_size.at(idx, s)[:, 0])
         if self.pose == "interpolate":
+            if self.space != "deformation" and use_kernel(self.n_vertices, f):
+                return evaluate_pose(self._pose_tables, idx, s)
             return size, orientation.at(idx, s), centroid.at(idx, s)
         return size, np.broadcast_to(self.orientations[0], (f, 3, 3)), np.broadcast_to(
             self.centroids[0], (f, 3))
@@ -263,6 +267,11 @@ class MeshMorph(KeyframeMorph):
             return log_size, None, None
         return (log_size, QuaternionCurve(self.orientation_curve),
                 BernsteinCurve(self.centroid_curve))
+
+    @cached_property
+    def _pose_tables(self) -> PoseTables:
+        """The pose curves as arrays for the compiled evaluation of large calls."""
+        return PoseTables(*self._pose_evaluators)
 
     def _compute_frames(self, ts: np.ndarray, dtype: np.dtype) -> np.ndarray:
         idx, s = segment_index(self.times, self.closed, ts)

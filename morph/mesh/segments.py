@@ -11,8 +11,10 @@ its own control points: coefficient arrays of at most 12 × 3 and a 12 × 12 Gra
 numbers of keyframes and vertices, and the frames of all segments go through one vectorised de
 Casteljau (one Gram per frame). The gauge fix of :mod:`morph.mesh.morph` (turning each point onto
 the reference curve) needs only the cross products with the reference segment's control points,
-H = [B_c^T M R_e], also 12 × 12. A frame's vertices are the segment's (N × 3(d + 1)) basis times
-its coefficients: one GEMM per segment for all of its frames.
+H = [B_c^T M R_e], also 12 × 12. A frame's vertices are the segment's (N × 13) basis (control
+points and a column of ones) times its coefficients and offset. Large calls do both parts in
+compiled code (:mod:`morph.mesh.coefficient_kernel`, :mod:`morph.mesh.basis_kernel`), smaller
+ones in numpy.
 
 This is what makes the cost of a frame independent of the number of keyframes K (a span of all
 keyframes costs O(K) per vertex and O(K^2) per step).
