@@ -249,11 +249,12 @@ class MeshMorph(KeyframeMorph):
 
     def _pose(self, idx: np.ndarray, s: np.ndarray):
         f = len(idx)
+        if (self.pose == "interpolate" and self.space != "deformation"
+                and use_kernel(self.n_vertices, f)):
+            return evaluate_pose(self._pose_tables, idx, s)
         log_size, orientation, centroid = self._pose_evaluators
         size = np.ones(f) if log_size is None else np.exp(log_size.at(idx, s)[:, 0])
         if self.pose == "interpolate":
-            if self.space != "deformation" and use_kernel(self.n_vertices, f):
-                return evaluate_pose(self._pose_tables, idx, s)
             return size, orientation.at(idx, s), centroid.at(idx, s)
         return size, np.broadcast_to(self.orientations[0], (f, 3, 3)), np.broadcast_to(
             self.centroids[0], (f, 3))

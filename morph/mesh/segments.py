@@ -125,7 +125,7 @@ class SegmentSpans:
     def coefficients(self, idx: np.ndarray, s: np.ndarray) -> np.ndarray:
         """Gauge-fixed coefficients Z (F, 12, 3) of the shape curve at segments idx and local
         parameters s (:func:`~morph.curves.segment_index`): the pre-shape of frame f is
-        ``bases[idx[f]][:, :-1] @ Z[f, :3 (d + 1)]``.
+        ``bases[idx[f], :12].T @ Z[f]`` (rows past 3 (d + 1) are zero in both).
 
         Calls that multiply out through the compiled kernel compute these compiled too
         (:mod:`morph.mesh.coefficient_kernel`, the same arithmetic), unless a de Casteljau
