@@ -286,7 +286,8 @@ def _build_compare(args, morph):
 def _keyframe_inputs(paths, shape_keys=None) -> tuple[list, np.ndarray | None, list[str]]:
     """The keyframes named on the command line: the files, or one glTF's shape keys (its base
     mesh and the targets chosen with --shape-keys, default all), with their faces and names."""
-    from .mesh.gltf import GLTF_SUFFIXES, load_shape_keys
+    from .mesh.gltf import GLTF_SUFFIXES
+    from .mesh.gltf_reader import load_shape_keys
 
     paths = list(paths)
     if len(paths) == 1 and Path(paths[0]).suffix.lower() in GLTF_SUFFIXES:

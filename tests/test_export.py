@@ -21,7 +21,7 @@ from morph.cli import main
 from morph.errors import KeyframeError, MorphError
 from morph.mesh import VertexNormals, load_keyframes
 from morph.mesh.export import export_animation
-from morph.mesh.gltf import load_shape_keys, read_gltf
+from morph.mesh.gltf_reader import load_shape_keys, read_gltf
 from morph.mesh.targets import NORMAL_TOLERANCE, morph_targets
 
 FPS = 24.0
@@ -302,7 +302,7 @@ def test_shape_key_errors(tmp_path, capsys):
     with pytest.raises(KeyframeError, match="plain.glb: a single keyframe file must hold"):
         load_keyframes([plain])
     bad = _hand_built(tmp_path / "bad.glb", keys[0], [keys[1] - keys[0]], f, counts=[10])
-    with pytest.raises(KeyframeError, match="morph target 0 has 10 vertices"):
+    with pytest.raises(KeyframeError, match=r"targets\[0\].POSITION \(accessors\[\d+\]\) has 10 elements"):
         load_shape_keys(bad)
     good = _hand_built(tmp_path / "good.glb", keys[0], [keys[1] - keys[0]], f, names=["a"])
     with pytest.raises(KeyframeError, match="no morph target 'b'"):

@@ -4,7 +4,8 @@ from .blend import BLENDS, VertexBlend
 from .export import ANIMATION_SUFFIXES, AnimationExport, export_animation
 from .factory import ALL_METHODS, morph_between
 from .frames import MAX_FRAMES, WEIGHTS, KeyframeMorph
-from .gltf import load_shape_keys, write_gltf
+from .gltf import write_gltf
+from .gltf_reader import load_shape_keys
 from .io import (
     EXAMPLE_SETS,
     LANDMARK_SETS,

@@ -10,10 +10,7 @@ Target names go in ``mesh.extras.targetNames`` (Blender reads them as shape-key 
 ``.gltf`` is the JSON with the buffer embedded as a base64 data URI, so that either is one
 self-contained file. Reference: the glTF 2.0 specification, Khronos, 2021.
 
-Read (:func:`load_shape_keys`): the base mesh of a glTF (``.glb`` / ``.gltf``) and its morph
-targets as keyframes, the way Blender exports shape keys: every triangle primitive of the first
-mesh that has targets, joined; accessors decoded with their byte strides, normalised integer
-types and sparse substitutions.
+Reading is :mod:`morph.mesh.gltf_reader`.
 """
 
 from __future__ import annotations
@@ -30,21 +27,19 @@ import numpy as np
 
 from ..errors import KeyframeError
 from ..output import AtomicFile
+from .gltf_reader import GLB_MAGIC, read_gltf
 
 if TYPE_CHECKING:
     from .io import TextureCoordinates
     from .targets import MorphTargets
 
-__all__ = ["write_gltf", "load_shape_keys", "read_gltf", "GLTF_SUFFIXES"]
+__all__ = ["write_gltf", "GLTF_SUFFIXES"]
 
 GLTF_SUFFIXES = (".glb", ".gltf")
 
-_GLB_MAGIC, _JSON, _BIN = b"glTF", 0x4E4F534A, 0x004E4942
+_JSON, _BIN = 0x4E4F534A, 0x004E4942
 _FLOAT, _UINT, _USHORT = 5126, 5125, 5123
 _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
-_COMPONENTS = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16,
-               5125: np.uint32, 5126: np.float32}
-_WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 _TRIANGLES = 4
 
 
@@ -191,7 +186,7 @@ def _glb(doc: dict, blob: bytes) -> bytes:
     text += b" " * (-len(text) % 4)
     blob += b"\0" * (-len(blob) % 4)
     total = 12 + 8 + len(text) + 8 + len(blob)
-    return (struct.pack("<4sII", _GLB_MAGIC, 2, total) + struct.pack("<II", len(text), _JSON)
+    return (struct.pack("<4sII", GLB_MAGIC, 2, total) + struct.pack("<II", len(text), _JSON)
             + text + struct.pack("<II", len(blob), _BIN) + blob)
 
 
@@ -199,178 +194,3 @@ def _check_readable(path: Path) -> None:
     doc, buffers = read_gltf(path)
     if sum(len(b) for b in buffers) < sum(v["byteLength"] for v in doc["bufferViews"]):
         raise KeyframeError(f"{path.name}: written incompletely")
-
-
-# -- reading ------------------------------------------------------------------------------------
-def read_gltf(path: str | os.PathLike) -> tuple[dict, list[bytes]]:
-    """The JSON document and the buffers of a ``.glb`` or ``.gltf`` file.
-
-    Buffers may be the GLB's BIN chunk, base64 data URIs or files beside the glTF.
-    """
-    path = Path(path)
-    name = path.name
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise KeyframeError(f"{name}: cannot be read ({exc.strerror})") from None
-    blob = None
-    try:
-        if raw[:4] == _GLB_MAGIC:
-            _, version, length = struct.unpack_from("<4sII", raw)
-            if version != 2 or length > len(raw):
-                raise ValueError("not a complete glTF 2.0 binary")
-            size, kind = struct.unpack_from("<II", raw, 12)
-            if kind != _JSON:
-                raise ValueError("the first chunk is not JSON")
-            doc = json.loads(raw[20 : 20 + size])
-            at = 20 + size
-            if at + 8 <= length:
-                bsize, bkind = struct.unpack_from("<II", raw, at)
-                if bkind == _BIN:
-                    blob = raw[at + 8 : at + 8 + bsize]
-        else:
-            doc = json.loads(raw)
-        if not isinstance(doc, dict):
-            raise ValueError("the JSON is not an object")
-        buffers = []
-        for i, buf in enumerate(doc.get("buffers", [])):
-            uri = buf.get("uri")
-            if uri is None:
-                if blob is None:
-                    raise ValueError(f"buffer {i} has no data")
-                buffers.append(blob)
-            elif uri.startswith("data:"):
-                buffers.append(base64.b64decode(uri.split(",", 1)[1]))
-            else:
-                buffers.append((path.parent / uri).read_bytes())
-    except (ValueError, KeyError, IndexError, TypeError, struct.error, OSError) as exc:
-        raise KeyframeError(f"{name}: not a valid glTF file ({exc})") from None
-    return doc, buffers
-
-
-def _accessor(doc: dict, buffers: list[bytes], index: int) -> np.ndarray:
-    """Accessor ``index`` as a float array (count, width): strides, normalised integers and
-    sparse substitutions applied."""
-    acc = doc["accessors"][index]
-    dtype = np.dtype(_COMPONENTS[acc["componentType"]]).newbyteorder("<")
-    width, count = _WIDTH[acc["type"]], acc["count"]
-    if "bufferView" in acc:
-        view = doc["bufferViews"][acc["bufferView"]]
-        data = buffers[view["buffer"]]
-        start = view.get("byteOffset", 0) + acc.get("byteOffset", 0)
-        stride = view.get("byteStride") or width * dtype.itemsize
-        out = np.ndarray((count, width), dtype=dtype, buffer=data, offset=start,
-                         strides=(stride, dtype.itemsize)).astype(float)
-    else:
-        out = np.zeros((count, width))
-    if acc.get("normalized") and dtype.kind in "iu":
-        out = np.maximum(out / np.iinfo(dtype).max, -1.0)
-    sparse = acc.get("sparse")
-    if sparse:
-        k = sparse["count"]
-        iv, vv = sparse["indices"], sparse["values"]
-        idt = np.dtype(_COMPONENTS[iv["componentType"]]).newbyteorder("<")
-        iview = doc["bufferViews"][iv["bufferView"]]
-        idx = np.frombuffer(buffers[iview["buffer"]], dtype=idt, count=k,
-                            offset=iview.get("byteOffset", 0) + iv.get("byteOffset", 0))
-        vview = doc["bufferViews"][vv["bufferView"]]
-        vals = np.frombuffer(buffers[vview["buffer"]], dtype=dtype, count=k * width,
-                             offset=vview.get("byteOffset", 0) + vv.get("byteOffset", 0))
-        vals = vals.reshape(k, width).astype(float)
-        if acc.get("normalized") and dtype.kind in "iu":
-            vals = np.maximum(vals / np.iinfo(dtype).max, -1.0)
-        out[idx.astype(np.int64)] = vals
-    return out
-
-
-def load_shape_keys(path: str | os.PathLike, select: Sequence[str | int] | None = None
-                    ) -> tuple[list[np.ndarray], np.ndarray, list[str]]:
-    """Keyframes from a glTF's shape keys: its base mesh, then base + each morph target.
-
-    Parameters
-    ----------
-    path : path
-        ``.glb`` or ``.gltf``.
-    select : sequence of str or int, optional
-        The targets to use, by name (``mesh.extras.targetNames``) or index, in this order
-        (default: all). The base mesh always comes first.
-
-    Returns
-    -------
-    vertices : list of ndarray, each (N, 3)
-    faces : ndarray, shape (M, 3)
-    names : list of str
-        "base", then the targets' names.
-
-    Raises
-    ------
-    KeyframeError
-        No mesh with morph targets, a primitive that is not triangles, targets whose vertex
-        count differs from the base's, an unknown target name or index.
-    """
-    name = Path(path).name
-    doc, buffers = read_gltf(path)
-    try:
-        meshes = [m for m in doc.get("meshes", [])
-                  if any(p.get("targets") for p in m.get("primitives", []))]
-        if not meshes:
-            raise KeyframeError(
-                f"{name}: a single keyframe file must hold morph targets (shape keys), and this "
-                "glTF has none; give two or more keyframe files")
-        mesh = meshes[0]
-        bases, deltas, faces, offset = [], [], [], 0
-        n_targets = None
-        for p, prim in enumerate(mesh["primitives"]):
-            if prim.get("mode", _TRIANGLES) != _TRIANGLES:
-                raise KeyframeError(f"{name}: primitive {p} is not made of triangles")
-            base = _accessor(doc, buffers, prim["attributes"]["POSITION"])
-            tlist = prim.get("targets", [])
-            if n_targets is None:
-                n_targets = len(tlist)
-            elif len(tlist) != n_targets:
-                raise KeyframeError(f"{name}: primitive {p} has {len(tlist)} morph targets, "
-                                    f"expected {n_targets}")
-            prim_deltas = []
-            for j, t in enumerate(tlist):
-                d = (_accessor(doc, buffers, t["POSITION"]) if "POSITION" in t
-                     else np.zeros_like(base))
-                if len(d) != len(base):
-                    raise KeyframeError(f"{name}: morph target {j} has {len(d)} vertices, "
-                                        f"the base mesh {len(base)}")
-                prim_deltas.append(d)
-            if "indices" in prim:
-                tri = _accessor(doc, buffers, prim["indices"]).astype(np.int64).reshape(-1, 3)
-            else:
-                tri = np.arange(len(base)).reshape(-1, 3)
-            bases.append(base)
-            deltas.append(prim_deltas)
-            faces.append(tri + offset)
-            offset += len(base)
-    except (KeyError, IndexError, TypeError, ValueError) as exc:
-        if isinstance(exc, KeyframeError):
-            raise
-        raise KeyframeError(f"{name}: not a valid glTF mesh ({type(exc).__name__}: {exc})"
-                            ) from None
-    base = np.concatenate(bases)
-    targets = [np.concatenate([d[j] for d in deltas]) for j in range(n_targets)]
-    names = mesh.get("extras", {}).get("targetNames")
-    if not (isinstance(names, list) and len(names) == n_targets):
-        names = [f"target {j}" for j in range(n_targets)]
-    names = [str(x) for x in names]
-    chosen = list(range(n_targets)) if select is None else [
-        _pick(name, names, s) for s in select]
-    return ([base] + [base + targets[j] for j in chosen], np.concatenate(faces),
-            ["base"] + [names[j] for j in chosen])
-
-
-def _pick(file: str, names: list[str], key: str | int) -> int:
-    if isinstance(key, str) and key in names:
-        return names.index(key)
-    try:
-        j = int(key)
-    except (TypeError, ValueError):
-        j = None
-    if j is None or not 0 <= j < len(names):
-        raise KeyframeError(f"{file}: no morph target {key!r}; it has "
-                            f"{', '.join(names) or 'none'}")
-    return j

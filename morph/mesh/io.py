@@ -18,7 +18,9 @@ import numpy as np
 from ..errors import InvalidInputError, KeyframeError
 from ..output import AtomicFile, OutputFolder
 from ..types import ArrayLike, MeshLike
-from .gltf import GLTF_SUFFIXES, load_shape_keys
+from .gltf import GLTF_SUFFIXES
+from .gltf_reader import check_gltf_references, load_shape_keys
+from .safe_read import read_regular_file
 from .normals import VertexNormals
 
 __all__ = ["load_keyframes", "load_mesh", "keyframe_texture", "TextureCoordinates",
@@ -117,8 +119,11 @@ def load_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
             f"{name}: unsupported format {path.suffix or '(none)'}; use one of "
             f"{', '.join(MESH_SUFFIXES)} (STL does not keep shared vertices)"
         )
+    if path.suffix.lower() in GLTF_SUFFIXES:
+        check_gltf_references(path)  # our own checks first: trimesh follows URIs too
     try:
-        mesh = trimesh.load(path, process=False, maintain_order=True, force="mesh")
+        mesh = trimesh.load(path, process=False, maintain_order=True, force="mesh",
+                            resolver=folder_resolver(path))
     except Exception as exc:  # trimesh raises many types on corrupt files
         reason = f"{type(exc).__name__}: {exc}"
         raise KeyframeError(f"{name}: cannot be read as a mesh ({reason})") from None
@@ -127,6 +132,30 @@ def load_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
     if len(vertices) == 0 or len(faces) == 0:
         raise KeyframeError(f"{name}: no triangles found")
     return vertices, faces
+
+
+def folder_resolver(path: str | os.PathLike):
+    """A trimesh resolver for the files a mesh refers to (an OBJ's ``mtllib`` and textures, a
+    glTF's buffers and images) that reads only regular files inside the mesh's own folder,
+    symlinks resolved, never a FIFO or a device.
+
+    Parameters
+    ----------
+    path : path
+        The mesh file.
+
+    Returns
+    -------
+    trimesh.resolvers.FilePathResolver
+    """
+    from trimesh.resolvers import FilePathResolver
+
+    class FolderResolver(FilePathResolver):
+        def get(self, name: str) -> bytes:
+            target = self.absolute(name)  # raises ValueError outside the folder
+            return read_regular_file(target, label=f"{Path(path).name}: {name}")
+
+    return FolderResolver(os.fspath(path))
 
 
 @dataclass(frozen=True)
@@ -183,8 +212,10 @@ def keyframe_texture(item: MeshLike, faces: np.ndarray,
 
     if isinstance(item, str | os.PathLike):
         try:
-            kept = trimesh.load(item, process=False, maintain_order=True, force="mesh")
-            split = (trimesh.load(item, process=False, force="mesh")
+            resolver = folder_resolver(item)
+            kept = trimesh.load(item, process=False, maintain_order=True, force="mesh",
+                                resolver=resolver)
+            split = (trimesh.load(item, process=False, force="mesh", resolver=resolver)
                      if Path(item).suffix.lower() == ".obj" else kept)
         except Exception:  # read before; a file changed since has no usable coordinates
             return None
