@@ -302,7 +302,8 @@ def test_shape_key_errors(tmp_path, capsys):
     with pytest.raises(KeyframeError, match="plain.glb: a single keyframe file must hold"):
         load_keyframes([plain])
     bad = _hand_built(tmp_path / "bad.glb", keys[0], [keys[1] - keys[0]], f, counts=[10])
-    with pytest.raises(KeyframeError, match=r"targets\[0\].POSITION \(accessors\[\d+\]\) has 10 elements"):
+    with pytest.raises(KeyframeError,
+                       match=r"targets\[0\].POSITION \(accessors\[\d+\]\) has 10 elements"):
         load_shape_keys(bad)
     good = _hand_built(tmp_path / "good.glb", keys[0], [keys[1] - keys[0]], f, names=["a"])
     with pytest.raises(KeyframeError, match="no morph target 'b'"):

@@ -20,8 +20,8 @@ from ..output import AtomicFile, OutputFolder
 from ..types import ArrayLike, MeshLike
 from .gltf import GLTF_SUFFIXES
 from .gltf_reader import check_gltf_references, load_shape_keys
-from .safe_read import read_regular_file
 from .normals import VertexNormals
+from .safe_read import read_regular_file
 
 __all__ = ["load_keyframes", "load_mesh", "keyframe_texture", "TextureCoordinates",
            "keyframe_has_normals", "write_mesh", "write_sequence", "open_sequence",
