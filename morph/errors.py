@@ -14,9 +14,12 @@ __all__ = [
     "CutLocusError",
     "SingularShapeError",
     "KeyframeError",
+    "LandmarkFileError",
     "ConvergenceError",
     "UnsafeOutputError",
     "EncoderError",
+    "ResourceError",
+    "InputWarning",
 ]
 
 
@@ -46,6 +49,19 @@ class SingularShapeError(MorphError, ValueError):
 
 class KeyframeError(InvalidInputError):
     """A keyframe mesh cannot be read or does not match the other keyframes."""
+
+
+class LandmarkFileError(InvalidInputError):
+    """A landmark file (TPS, NTS, CSV/TSV) cannot be read, or holds something ambiguous."""
+
+
+class ResourceError(InvalidInputError):
+    """A request that would need more memory (or disk) than the machine has, refused before
+    any work with the estimate in the message."""
+
+
+class InputWarning(UserWarning):
+    """Input that is legal but suspicious (the command line prints it as one line)."""
 
 
 class ConvergenceError(MorphError, RuntimeError):

@@ -19,7 +19,7 @@ from morph import (
     write_landmarks_csv,
     write_tps,
 )
-from morph.errors import InvalidInputError, KeyframeError
+from morph.errors import InvalidInputError, LandmarkFileError
 
 TPS = """LM=4
 10 20
@@ -59,20 +59,20 @@ def test_tps_3d_curves_and_missing(tmp_path):
                  "LM3=3\n1 2 3\n4 5 6\n7 8 9\nCURVES=1\nPOINTS=2\n0 1 1\n2 0 2\nID=s2\n")
     lm = load_landmarks(p)  # 3-D: negative coordinates are coordinates
     assert lm.coords.shape == (2, 5, 3) and lm.n_curve_points == 2
-    with pytest.raises(KeyframeError, match="has curves"):
+    with pytest.raises(LandmarkFileError, match="has curves"):
         load_landmarks(p, curves="reject")
     q = tmp_path / "missing.tps"
     q.write_text("LM=3\n1 2\n3 4\n5 6\nID=ok\nLM=3\n1 2\n-1 -1\n5 6\nID=broken\n")
-    with pytest.raises(KeyframeError, match="specimen 'broken', landmark 2 is missing"):
-        load_landmarks(q)
-    assert load_landmarks(q, negative_missing=False).coords[1, 1, 0] == -1
+    with pytest.raises(LandmarkFileError, match="specimen 'broken', landmark 2 is missing"):
+        load_landmarks(q, negative_missing=True)
+    assert load_landmarks(q).coords[1, 1, 0] == -1  # negatives are coordinates by default
     r = tmp_path / "na.tps"
     r.write_text("LM=3\n1 2\n3 NA\n5 6\n")
-    with pytest.raises(KeyframeError, match="specimen 1, landmark 2 is missing"):
+    with pytest.raises(LandmarkFileError, match=r"specimen 1, landmark 2 \(line 3\) is missing"):
         load_landmarks(r)
     s = tmp_path / "count.tps"
     s.write_text("LM=3\n1 2\n3 4\n5 6\nLM=4\n1 2\n3 4\n5 6\n7 8\nID=x\n")
-    with pytest.raises(KeyframeError, match="specimen 'x' has 4 landmarks, expected 3"):
+    with pytest.raises(LandmarkFileError, match="specimen 'x' has 4 landmarks, 1 of the 2 specimens have 3"):
         load_landmarks(s)
 
 
@@ -84,7 +84,7 @@ def test_nts(tmp_path):
     np.testing.assert_array_equal(lm.coords[1, 2], [0, 1.5])
     q = tmp_path / "m.nts"
     q.write_text("1 2 6 1 -999 dim=2\n0 0 1 0 0 1\n0 0 -999 0 0 1\n")
-    with pytest.raises(KeyframeError, match="specimen '2', landmark 2 is missing"):
+    with pytest.raises(LandmarkFileError, match="specimen '2', landmark 2 is missing"):
         load_landmarks(q)
     r = tmp_path / "m3.nts"
     r.write_text("1 1 9 0 dim=3\n0 0 0 1 0 0 0 1 0\n")
@@ -101,7 +101,7 @@ def test_csv_wide_long_and_tsv(tmp_path):
     assert load_landmarks(q).coords.shape == (1, 3, 3)
     amb = tmp_path / "amb.csv"
     amb.write_text("0,0,1,0,0,1\n")  # 6 values: 2-D or 3-D
-    with pytest.raises(KeyframeError, match="could be 2-D or 3-D"):
+    with pytest.raises(LandmarkFileError, match="could be 2-D or 3-D"):
         load_landmarks(amb)
     assert load_landmarks(amb, dim=2).coords.shape == (1, 3, 2)
     long = tmp_path / "long.tsv"
@@ -112,11 +112,11 @@ def test_csv_wide_long_and_tsv(tmp_path):
     np.testing.assert_array_equal(lm.coords[1, 2], [5, 9, 2])
     na = tmp_path / "na.csv"
     na.write_text("id,x1,y1,x2,y2,x3,y3\nA,0,0,1,NA,0,1\n")
-    with pytest.raises(KeyframeError, match="specimen 'A', landmark 2 is missing"):
+    with pytest.raises(LandmarkFileError, match="specimen 'A', landmark 2 is missing"):
         load_landmarks(na)
     gap = tmp_path / "gap.csv"
     gap.write_text("specimen,landmark,x,y\na,1,0,0\na,2,1,0\na,3,0,1\nb,1,0,0\nb,3,1,1\n")
-    with pytest.raises(KeyframeError, match="specimen 'b', landmark 2 is missing"):
+    with pytest.raises(LandmarkFileError, match="specimen 'b', landmark 2 is missing"):
         load_landmarks(gap)
 
 

@@ -1,13 +1,12 @@
 """Landmark files of geometric morphometrics: TPS, NTS, CSV/TSV in; TPS and CSV out.
 
 - **TPS** (Rohlf's tpsDig): per specimen ``LM=k`` (2-D) or ``LM3=k`` (3-D), then k lines of
-  coordinates, then optional ``IMAGE=``, ``ID=``, ``SCALE=`` (coordinates are multiplied by
-  it), ``COMMENT=``. ``CURVES=c`` blocks of ``POINTS=m`` semilandmarks are appended to the
-  landmarks (``curves="keep"``) or rejected (``curves="reject"``). tpsDig writes missing
-  landmarks as negative coordinates: in a 2-D file in image coordinates (fewer than a quarter
-  of its landmarks have a negative coordinate) they are an error naming the specimen and the
-  landmark; centred data such as Procrustes coordinates keeps its negatives
-  (``negative_missing`` forces either reading).
+  coordinates, then optional ``IMAGE=``, ``ID=``, ``SCALE=`` (positive; coordinates are
+  multiplied by it), ``COMMENT=``. ``CURVES=c`` blocks of ``POINTS=m`` semilandmarks are
+  appended to the landmarks (``curves="keep"``) or rejected (``curves="reject"``). Negative
+  coordinates are coordinates, as in geomorph's ``readland.tps``; tpsDig's convention of
+  negatives for missing landmarks is ``negative_missing=True``. A coordinate line beyond the
+  declared count, or three numbers under ``LM=``, is an error, never a silent drop.
 - **NTS** (Rohlf's NTSYSpc): a header ``1 n[L] p[L] missing [missing-code] [DIM=d]`` (comments
   start with ``"`` or ``'``), optional row and column labels, then n × p values.
 - **CSV/TSV**: one specimen per row, ``x1,y1,x2,y2,...`` (or with z), with an optional first
@@ -15,13 +14,15 @@
   long form with a header ``specimen,landmark,x,y[,z]``, one landmark per row.
 
 Values ``NA``, ``NaN``, ``?`` or empty cells are missing landmarks: an error naming specimen and
-landmark (GPA needs complete configurations). References: F. J. Rohlf, *tpsDig* and *NTSYSpc*
+landmark (GPA needs complete configurations). A UTF-8 byte-order mark is ignored. Every count a
+file declares is checked against what the file holds before anything is built. References: F. J. Rohlf, *tpsDig* and *NTSYSpc*
 documentation; geomorph's ``readland.tps`` and ``readland.nts`` (Adams, Collyer & Kaliontzopoulou).
 """
 
 from __future__ import annotations
 
 import csv
+import math
 import os
 import re
 from collections.abc import Sequence
@@ -30,16 +31,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import KeyframeError
+from ..errors import InvalidInputError, LandmarkFileError
 from ..output import AtomicFile
+from .safe_read import read_regular_file
 
 __all__ = ["Landmarks", "load_landmarks", "write_tps", "write_landmarks_csv",
            "LANDMARK_SUFFIXES", "is_landmark_file"]
 
 LANDMARK_SUFFIXES = (".tps", ".nts", ".csv", ".tsv")
-#: A 2-D TPS file with fewer landmarks than this share having a negative coordinate is in image
-#: coordinates, where tpsDig writes missing landmarks as negative values.
-IMAGE_NEGATIVE_SHARE = 0.25
 _MISSING = {"na", "nan", "?", ""}
 
 
@@ -89,7 +88,7 @@ def is_landmark_file(item) -> bool:
 
 
 def load_landmarks(path: str | os.PathLike, *, curves: str = "keep",
-                   negative_missing: bool | None = None, dim: int | None = None) -> Landmarks:
+                   negative_missing: bool = False, dim: int | None = None) -> Landmarks:
     """Read a TPS, NTS or CSV/TSV landmark file (format by extension).
 
     Parameters
@@ -97,12 +96,12 @@ def load_landmarks(path: str | os.PathLike, *, curves: str = "keep",
     path : path
     curves : {"keep", "reject"}, default: "keep"
         TPS curve semilandmarks: appended to the landmarks, or an error.
-    negative_missing : bool, optional
-        Negative coordinates are missing landmarks (tpsDig's convention). Default: in 2-D TPS
-        files in image coordinates (fewer than IMAGE_NEGATIVE_SHARE of the landmarks with a
-        negative coordinate).
+    negative_missing : bool, default: False
+        Negative coordinates are missing landmarks (tpsDig's convention for image
+        coordinates). Off by default, as in geomorph's ``readland.tps`` (``negNA = FALSE``):
+        real files have landmarks at the origin and negatives around it.
     dim : {2, 3}, optional
-        The dimension, for CSV files without a header that could be either.
+        The dimension, for CSV and NTS files that do not say it.
 
     Returns
     -------
@@ -110,45 +109,62 @@ def load_landmarks(path: str | os.PathLike, *, curves: str = "keep",
 
     Raises
     ------
-    KeyframeError
-        Unreadable file, inconsistent landmark counts, a missing landmark (naming specimen and
-        landmark), curve points with ``curves="reject"``.
+    LandmarkFileError
+        Unreadable file, a declared count that the file does not hold, inconsistent landmark
+        counts, a missing landmark (naming specimen and landmark), curve points with
+        ``curves="reject"``, anything ambiguous.
     """
     path = Path(path)
     name = path.name
     if curves not in ("keep", "reject"):
-        raise KeyframeError(f"`curves` must be 'keep' or 'reject', got {curves!r}")
+        raise InvalidInputError(f"`curves` must be 'keep' or 'reject', got {curves!r}")
+    if dim is not None and dim not in (2, 3):
+        raise InvalidInputError(f"`dim` must be 2 or 3, got {dim!r}")
     suffix = path.suffix.lower()
     if suffix not in LANDMARK_SUFFIXES:
-        raise KeyframeError(f"{name}: not a landmark file; use one of "
-                            f"{', '.join(LANDMARK_SUFFIXES)}")
-    try:
-        text = path.read_text(errors="replace")
-    except OSError as exc:
-        raise KeyframeError(f"{name}: cannot be read ({exc.strerror})") from None
+        raise LandmarkFileError(f"{name}: not a landmark file; use one of "
+                                f"{', '.join(LANDMARK_SUFFIXES)}")
+    raw = read_regular_file(path, error=LandmarkFileError)
+    # utf-8-sig drops the byte-order mark that Excel's "CSV UTF-8" writes.
+    text = raw.decode("utf-8-sig", errors="replace")
     if suffix == ".tps":
-        out = _read_tps(text, name, curves, negative_missing)
+        out = _read_tps(text, name, curves)
     elif suffix == ".nts":
         out = _read_nts(text, name, dim)
     else:
         out = _read_table(text, name, "\t" if suffix == ".tsv" else ",", dim)
-    coords = out[0]
+    coords, ids = out[0], out[1]
     if len(coords) == 0:
-        raise KeyframeError(f"{name}: no specimens found")
+        raise LandmarkFileError(f"{name}: no specimens found")
     if coords.shape[1] < 3:
-        raise KeyframeError(f"{name}: {coords.shape[1]} landmarks per specimen; shapes need at "
-                            "least 3")
+        raise LandmarkFileError(f"{name}: {coords.shape[1]} landmarks per specimen; shapes "
+                                "need at least 3")
+    _check_complete(coords, ids, name, negative_missing)
     return Landmarks(coords, *out[1:], path=path)
 
 
 def _number(token: str, name: str, where: str) -> float:
     if token.strip().lower() in _MISSING:
-        raise KeyframeError(f"{name}: {where} is missing ({token.strip() or 'empty'}); "
-                            "complete or drop that specimen")
+        raise LandmarkFileError(f"{name}: {where} is missing ({token.strip() or 'empty'}); "
+                                "complete or drop that specimen")
     try:
-        return float(token)
+        value = float(token)
     except ValueError:
-        raise KeyframeError(f"{name}: {where}: {token!r} is not a number") from None
+        raise LandmarkFileError(f"{name}: {where}: {token.strip()!r} is not a number") from None
+    if not math.isfinite(value):
+        raise LandmarkFileError(f"{name}: {where}: {token.strip()!r} is not a finite number")
+    return value
+
+
+def _whole(token: str, name: str, where: str, lo: int = 0) -> int:
+    """A count written in the file: a whole number at least ``lo``."""
+    text = token.strip()
+    if not re.fullmatch(r"[+-]?\d+", text):
+        raise LandmarkFileError(f"{name}: {where}: {text!r} is not a whole number")
+    value = int(text)
+    if value < lo:
+        raise LandmarkFileError(f"{name}: {where} is {value}; it must be at least {lo}")
+    return value
 
 
 def _check_complete(coords: np.ndarray, ids: Sequence[str], name: str,
@@ -158,92 +174,129 @@ def _check_complete(coords: np.ndarray, ids: Sequence[str], name: str,
         bad |= (coords < 0).any(axis=2)
     if bad.any():
         s, k = (int(i) for i in np.argwhere(bad)[0])
-        raise KeyframeError(f"{name}: specimen {ids[s]!r}, landmark {k + 1} is missing "
-                            f"({', '.join(f'{v:g}' for v in coords[s, k])}); complete or drop "
-                            "that specimen")
+        raise LandmarkFileError(
+            f"{name}: specimen {ids[s]!r}, landmark {k + 1} is missing "
+            f"({', '.join(f'{v:g}' for v in coords[s, k])}); complete or drop that specimen")
 
 
-def _read_tps(text: str, name: str, curves: str, negative_missing: bool | None):
+def _same_counts(counts: Sequence[int], ids: Sequence[str], name: str, what: str) -> None:
+    """Every specimen has the most common count; the error names one that does not."""
+    values, freq = np.unique(np.asarray(counts), return_counts=True)
+    if len(values) <= 1:
+        return
+    usual = int(values[np.argmax(freq)])
+    bad = next(j for j, c in enumerate(counts) if c != usual)
+    others = int(freq.max())
+    raise LandmarkFileError(f"{name}: specimen {ids[bad]!r} has {counts[bad]} {what}, "
+                            f"{others} of the {len(counts)} specimens have {usual}")
+
+
+_KEYWORD = re.compile(r"^([A-Za-z][A-Za-z0-9_]*)\s*=\s*(.*)$")
+#: TPS keywords that start a specimen, and their dimension.
+_TPS_START = {"LM": 2, "LM3": 3}
+
+
+def _read_tps(text: str, name: str, curves: str):
     lines = [ln.strip() for ln in text.splitlines()]
-    specimens, ids, images, scales = [], [], [], []
-    n_curve = None
+    specimens: list[np.ndarray] = []
+    ids: list[str] = []
+    images: list[str] = []
+    curve_counts: list[int] = []
     dim = None
     i = 0
 
-    def points(count: int, d: int, what: str) -> list[list[float]]:
+    def points(count: int, d: int, what: str, label: str) -> np.ndarray:
+        """``count`` coordinate lines of ``d`` numbers from line ``i`` on."""
         nonlocal i
-        rows = []
+        if count > len(lines) - i:
+            raise LandmarkFileError(f"{name}: {label}: {count} {what} declared, the file has "
+                                    f"{len(lines) - i} lines left")
+        rows = np.empty((count, d))
         for j in range(count):
-            if i >= len(lines):
-                raise KeyframeError(f"{name}: specimen {len(specimens) + 1}: the file ends "
-                                    f"after {j} of {count} {what}")
             parts = lines[i].replace(",", " ").split()
-            if len(parts) < d:
-                raise KeyframeError(f"{name}: line {i + 1}: expected {d} coordinates, got "
-                                    f"{lines[i]!r}")
-            where = f"specimen {len(specimens) + 1}, {what[:-1]} {j + 1}"
-            rows.append([_number(p, name, where) for p in parts[:d]])
+            where = f"{label}, {what[:-1]} {j + 1} (line {i + 1})"
+            if len(parts) != d:
+                hint = ("; 3-D specimens are written LM3=" if d == 2 and len(parts) == 3
+                        else "; LM= may not match the number of lines" if _KEYWORD.match(
+                            lines[i]) or not parts else "")
+                raise LandmarkFileError(f"{name}: {where}: expected {d} coordinates, got "
+                                        f"{lines[i][:40]!r}{hint}")
+            rows[j] = [_number(p, name, where) for p in parts]
             i += 1
         return rows
 
     while i < len(lines):
         line = lines[i]
-        key, _, value = line.partition("=")
-        key = key.strip().upper()
-        if key in ("LM", "LM3"):
-            d = 3 if key == "LM3" else 2
+        match = _KEYWORD.match(line)
+        key = match.group(1).upper() if match else None
+        if key in _TPS_START:
+            d = _TPS_START[key]
             if dim is not None and d != dim:
-                raise KeyframeError(f"{name}: line {i + 1}: LM and LM3 specimens mixed")
+                raise LandmarkFileError(f"{name}: line {i + 1}: LM and LM3 specimens mixed")
             dim = d
-            count = int(_number(value, name, f"line {i + 1}"))
+            label = f"specimen {len(specimens) + 1}"
+            count = _whole(match.group(2), name, f"line {i + 1} ({key}=)")
             i += 1
-            rows = points(count, d, "landmarks")
+            rows = points(count, d, "landmarks", label)
             curve_rows = []
-            specimens.append(rows)
-            ids.append(str(len(specimens)))
-            images.append("")
-            scales.append(1.0)
-            while i < len(lines) and not lines[i].upper().startswith(("LM=", "LM3=")):
-                k2, _, v2 = lines[i].partition("=")
-                k2 = k2.strip().upper()
-                if k2 == "CURVES":
-                    if curves == "reject":
-                        raise KeyframeError(
-                            f"{name}: specimen {len(specimens)} has curves (semilandmarks); "
-                            "use curves='keep' to append them to the landmarks")
-                elif k2 == "POINTS":
+            sid, image, scale = str(len(specimens) + 1), "", 1.0
+            while i < len(lines):
+                inner = _KEYWORD.match(lines[i])
+                k2 = inner.group(1).upper() if inner else None
+                if k2 in _TPS_START:
+                    break
+                if inner is None:
+                    if lines[i]:
+                        raise LandmarkFileError(
+                            f"{name}: line {i + 1}: {lines[i][:40]!r} after the {count} "
+                            f"landmarks of {label} (its {key}={count} may be too small)")
                     i += 1
-                    curve_rows += points(int(_number(v2, name, f"line {i}")), d, "curve points")
+                    continue
+                v2 = inner.group(2).strip()
+                if k2 == "CURVES":
+                    _whole(v2, name, f"line {i + 1} (CURVES=)")
+                    if curves == "reject":
+                        raise LandmarkFileError(
+                            f"{name}: {label} has curves (semilandmarks); use curves='keep' "
+                            "to append them to the landmarks")
+                elif k2 == "POINTS":
+                    m = _whole(v2, name, f"line {i + 1} (POINTS=)")
+                    i += 1
+                    curve_rows.append(points(m, d, "curve points", label))
                     continue
                 elif k2 == "ID":
-                    ids[-1] = v2.strip()
+                    sid = v2
                 elif k2 == "IMAGE":
-                    images[-1] = v2.strip()
+                    image = v2
                 elif k2 == "SCALE":
-                    scales[-1] = _number(v2, name, f"specimen {len(specimens)}, SCALE")
-                i += 1
-            specimens[-1] = rows + curve_rows
-            if n_curve is None:
-                n_curve = len(curve_rows)
-        elif line == "" or key in ("COMMENT", "VARIABLES"):
+                    scale = _number(v2, name, f"line {i + 1} (SCALE= of {label})")
+                    if scale <= 0:
+                        raise LandmarkFileError(
+                            f"{name}: line {i + 1}: SCALE={v2} for {label}; a scale must be "
+                            "positive (a negative one would mirror the specimen)")
+                i += 1  # other keywords (COMMENT=, VARIABLES=, ...) carry no coordinates
+            all_rows = np.concatenate([rows, *curve_rows]) if curve_rows else rows
+            specimens.append(all_rows * scale)
+            ids.append(sid)
+            images.append(image)
+            curve_counts.append(sum(len(c) for c in curve_rows))
+        elif line == "" or key is not None and not specimens and key in ("COMMENT",
+                                                                           "VARIABLES"):
             i += 1
         else:
-            raise KeyframeError(f"{name}: line {i + 1}: expected LM= or LM3=, got {line[:40]!r}")
-    counts = {len(s) for s in specimens}
-    if len(counts) > 1:
-        first = len(specimens[0])
-        bad = next(j for j, s in enumerate(specimens) if len(s) != first)
-        raise KeyframeError(f"{name}: specimen {ids[bad]!r} has {len(specimens[bad])} landmarks, "
-                            f"expected {first} as in the first")
-    coords = np.array(specimens, dtype=float).reshape(len(specimens), -1, dim or 2)
-    if negative_missing is None:
-        # Image coordinates (tpsDig: pixels, never negative) flag missing landmarks by negative
-        # values; centred data (Procrustes coordinates) has negatives nearly everywhere.
-        negative_share = float((coords < 0).any(axis=2).mean()) if coords.size else 0.0
-        negative_missing = dim == 2 and negative_share < IMAGE_NEGATIVE_SHARE
-    _check_complete(coords, ids, name, negative_missing)
-    coords = coords * np.array(scales)[:, None, None]
-    return coords, tuple(ids), tuple(images), n_curve or 0
+            raise LandmarkFileError(f"{name}: line {i + 1}: expected LM= or LM3=, got "
+                                    f"{line[:40]!r}")
+    if not specimens:
+        return np.empty((0, 0, 2)), (), (), 0
+    _same_counts([len(s) for s in specimens], ids, name, "landmarks")
+    _same_counts(curve_counts, ids, name, "curve points")
+    return np.stack(specimens), tuple(ids), tuple(images), curve_counts[0]
+
+
+def _nts_size(token: str, name: str, what: str) -> tuple[int, bool]:
+    """An NTS header count (``n`` or ``nL``: labels follow) and whether it is labelled."""
+    labelled = token[-1:] in ("L", "l")
+    return _whole(token[:-1] if labelled else token, name, f"NTS header, {what}", lo=1), labelled
 
 
 def _read_nts(text: str, name: str, dim: int | None):
@@ -253,105 +306,149 @@ def _read_nts(text: str, name: str, dim: int | None):
         if not line or line[0] in "\"'":
             continue
         tokens += line.split()
-    try:
-        kind = int(tokens[0])
-        rows_tok, cols_tok = tokens[1], tokens[2]
-        missing = int(tokens[3])
-    except (IndexError, ValueError):
-        raise KeyframeError(f"{name}: expected an NTS header '1 n p 0 [DIM=d]'") from None
+    usage = "an NTS header is '1 n[L] p[L] missing [missing-code] [DIM=d]'"
+    if len(tokens) < 4:
+        raise LandmarkFileError(f"{name}: {usage}; the file has {len(tokens)} fields")
+    kind = _whole(tokens[0], name, "NTS header, matrix type")
     if kind != 1:
-        raise KeyframeError(f"{name}: NTS matrix type {kind}; only rectangular data (1) holds "
-                            "landmarks")
+        raise LandmarkFileError(f"{name}: NTS matrix type {kind}; only rectangular data (1) "
+                                "holds landmarks")
+    n, row_labels = _nts_size(tokens[1], name, "rows")
+    p, col_labels = _nts_size(tokens[2], name, "columns")
+    missing = _whole(tokens[3], name, "NTS header, missing-data flag")
     rest = tokens[4:]
     code = None
     if missing:
+        if not rest:
+            raise LandmarkFileError(f"{name}: the NTS header declares missing data but gives "
+                                    "no missing-value code")
         code, rest = rest[0], rest[1:]
     d = dim
     while rest and rest[0].upper().startswith("DIM="):
-        d = int(rest[0].split("=", 1)[1])
+        d = _whole(rest[0].split("=", 1)[1], name, "NTS header, DIM=")
+        if d not in (2, 3):
+            raise LandmarkFileError(f"{name}: NTS header DIM={d}; landmarks are 2-D or 3-D")
         rest = rest[1:]
-    n, p = int(rows_tok.rstrip("Ll")), int(cols_tok.rstrip("Ll"))
+    # Every declared count against the fields actually present, before anything is built.
+    needed = n * row_labels + p * col_labels + n * p
+    if needed > len(rest):
+        raise LandmarkFileError(f"{name}: the NTS header declares {n} × {p} values"
+                                f"{' and labels' if row_labels or col_labels else ''} "
+                                f"({needed} fields), the file holds {len(rest)}")
+    if needed < len(rest):
+        raise LandmarkFileError(f"{name}: {len(rest) - needed} fields more than the NTS "
+                                f"header's {n} × {p} values; check the header")
     ids = [str(j + 1) for j in range(n)]
-    if rows_tok[-1] in "Ll":
+    if row_labels:
         ids, rest = rest[:n], rest[n:]
-    if cols_tok[-1] in "Ll":
+    if col_labels:
         rest = rest[p:]
-    d = d or (3 if p % 3 == 0 and p % 2 else 2)
+    if d is None:
+        if p % 6 == 0:
+            raise LandmarkFileError(f"{name}: {p} values per specimen could be 2-D or 3-D; add "
+                                    "DIM=2 or DIM=3 to the header (or give dim)")
+        d = 3 if p % 3 == 0 else 2
     if p % d:
-        raise KeyframeError(f"{name}: {p} values per specimen is not a multiple of DIM={d}")
-    if len(rest) < n * p:
-        raise KeyframeError(f"{name}: {len(rest)} values, expected {n} × {p}")
-    values = np.empty(n * p)
-    for j, tok in enumerate(rest[: n * p]):
-        s, v = divmod(j, p)
-        where = f"specimen {ids[s]!r}, landmark {v // d + 1}"
-        if code is not None and tok == code:
-            raise KeyframeError(f"{name}: {where} is missing ({code}); complete or drop that "
-                                "specimen")
-        values[j] = _number(tok, name, where)
-    coords = values.reshape(n, p // d, d)
-    _check_complete(coords, ids, name, False)
-    return coords, tuple(ids), (), 0
+        raise LandmarkFileError(f"{name}: {p} values per specimen is not a multiple of "
+                                f"DIM={d}")
+    try:
+        if code is not None and code in rest:
+            raise ValueError
+        values = np.array(rest, dtype=float)
+        if not np.all(np.isfinite(values)):
+            raise ValueError
+    except ValueError:  # find the first bad value, to name it
+        for j, tok in enumerate(rest):
+            s, v = divmod(j, p)
+            where = f"specimen {ids[s]!r}, landmark {v // d + 1}"
+            if code is not None and tok == code:
+                raise LandmarkFileError(f"{name}: {where} is missing ({code}); complete or "
+                                        "drop that specimen") from None
+            _number(tok, name, where)
+        raise
+    return values.reshape(n, p // d, d), tuple(ids), (), 0
 
 
 _AXIS = re.compile(r"^\s*([xyz])\s*_?\s*(\d+)\s*$", re.I)
 
 
+def _numeric(cell: str) -> bool:
+    try:
+        float(cell)
+        return True
+    except ValueError:
+        return cell.strip().lower() in _MISSING
+
+
 def _read_table(text: str, name: str, delimiter: str, dim: int | None):
-    rows = [r for r in csv.reader(text.splitlines(), delimiter=delimiter) if any(c.strip()
-                                                                               for c in r)]
+    rows = [(n + 1, r) for n, r in enumerate(csv.reader(text.splitlines(),
+                                                        delimiter=delimiter))
+            if any(c.strip() for c in r)]
     if not rows:
-        raise KeyframeError(f"{name}: no rows")
-
-    def numeric(cell: str) -> bool:
-        try:
-            float(cell)
-            return True
-        except ValueError:
-            return cell.strip().lower() in _MISSING
-
+        raise LandmarkFileError(f"{name}: no rows")
     # A header has names after its first cell (a first row "id,1.5,2.0,..." is data).
-    header = None if all(numeric(c) for c in rows[0][1:]) else rows[0]
+    first_row = rows[0][1]
+    header = None if all(_numeric(c) for c in first_row[1:]) else first_row
     body = rows[1:] if header is not None else rows
+    if not body:
+        raise LandmarkFileError(f"{name}: a header row and no specimens")
     names = [h.strip().lower() for h in header] if header else []
     if names[:2] == ["specimen", "landmark"]:  # the long form
         return _read_long(body, names, name)
-    has_id = (bool(body) and not numeric(body[0][0])) or (
-        header is not None and not _AXIS.match(header[0]))
-    first = 1 if has_id else 0
+    has_id = not _numeric(body[0][1][0]) or (header is not None
+                                             and not _AXIS.match(header[0]))
+    if not has_id and header is None and len(body) > 1:
+        first = [c.strip() for _, c in ((n, r[0]) for n, r in body)]
+        if all(re.fullmatch(r"\d+", c) for c in first) and (
+                [int(c) for c in first] in (list(range(1, len(body) + 1)),
+                                            list(range(len(body))))):
+            raise LandmarkFileError(
+                f"{name}: the first column counts {', '.join(first[:3])}, ...: specimen ids "
+                "or coordinates? Add a header row (id,x1,y1,...)")
+    start = 1 if has_id else 0
+    width = len(header) if header is not None else len(body[0][1])
     if header is not None:
-        axes = {m.group(1).lower() for m in map(_AXIS.match, header[first:]) if m}
+        axes = {m.group(1).lower() for m in map(_AXIS.match, header[start:]) if m}
         if axes:
             dim = 3 if "z" in axes else 2
-    n_values = len(body[0]) - first if body else 0
+    n_values = width - start
     if dim is None:
-        if n_values % 2 == 0 and n_values % 3 == 0:
-            raise KeyframeError(f"{name}: {n_values} values per row could be 2-D or 3-D; add a "
-                                "header (x1,y1,...) or give dim")
+        if n_values % 6 == 0:
+            raise LandmarkFileError(f"{name}: {n_values} values per row could be 2-D or 3-D; "
+                                    "add a header (x1,y1,...) or give dim")
         dim = 2 if n_values % 2 == 0 else 3
-    if n_values % dim:
-        raise KeyframeError(f"{name}: {n_values} values per row is not a multiple of {dim}")
+    if n_values <= 0 or n_values % dim:
+        raise LandmarkFileError(f"{name}: {n_values} values per row is not a multiple of "
+                                f"{dim}")
     ids, values = [], []
-    for r, row in enumerate(body):
-        if len(row) != len(body[0]):
-            raise KeyframeError(f"{name}: row {r + 1 + (header is not None)} has {len(row)} "
-                                f"cells, expected {len(body[0])}")
-        sid = row[0].strip() if has_id else str(r + 1)
+    for line, row in body:
+        sid = row[0].strip() if has_id else str(len(ids) + 1)
+        if len(row) != width:
+            raise LandmarkFileError(f"{name}: line {line} (specimen {sid!r}) has {len(row)} "
+                                    f"cells, expected {width}")
         ids.append(sid)
         values.append([_number(c, name, f"specimen {sid!r}, landmark {j // dim + 1}")
-                       for j, c in enumerate(row[first:])])
+                       for j, c in enumerate(row[start:])])
     coords = np.array(values, dtype=float).reshape(len(body), -1, dim)
     return coords, tuple(ids), (), 0
 
 
-def _read_long(body: list[list[str]], names: list[str], name: str):
+def _read_long(body: list[tuple[int, list[str]]], names: list[str], name: str):
     dim = 3 if "z" in names else 2
     order: list[str] = []
     table: dict[str, dict[int, list[float]]] = {}
-    for row in body:
+    seen: dict[tuple[str, int], int] = {}
+    for line, row in body:
+        if len(row) < 2 + dim:
+            raise LandmarkFileError(f"{name}: line {line} has {len(row)} cells, expected "
+                                    f"{2 + dim} (specimen, landmark, {', '.join('xyz'[:dim])})")
         sid, lm = row[0].strip(), row[1].strip()
-        where = f"specimen {sid!r}, landmark {lm}"
-        k = int(_number(lm, name, where))
+        where = f"line {line} (specimen {sid!r}, landmark {lm})"
+        k = _whole(lm, name, where, lo=1)
+        if (sid, k) in seen:
+            raise LandmarkFileError(f"{name}: specimen {sid!r}, landmark {k} appears twice "
+                                    f"(lines {seen[sid, k]} and {line})")
+        seen[sid, k] = line
         if sid not in table:
             order.append(sid)
             table[sid] = {}
@@ -361,8 +458,8 @@ def _read_long(body: list[list[str]], names: list[str], name: str):
     for sid in order:
         if sorted(table[sid]) != ks:
             gone = sorted(set(ks) - set(table[sid])) or sorted(set(table[sid]) - set(ks))
-            raise KeyframeError(f"{name}: specimen {sid!r}, landmark {gone[0]} is missing or "
-                                "extra; every specimen needs the same landmarks")
+            raise LandmarkFileError(f"{name}: specimen {sid!r}, landmark {gone[0]} is missing "
+                                    "or extra; every specimen needs the same landmarks")
         coords.append([table[sid][k] for k in ks])
     return np.array(coords, dtype=float), tuple(order), (), 0
 
@@ -372,11 +469,15 @@ def _to_write(coords, ids) -> tuple[np.ndarray, list[str]]:
     """Configurations (n, k, 2 or 3) as floats, checked, and one id each (default 1, 2, ...)."""
     coords = np.asarray(coords, dtype=float)
     if coords.ndim != 3 or coords.shape[2] not in (2, 3):
-        raise KeyframeError(f"landmark coordinates must have shape (n, k, 2 or 3), got "
+        raise InvalidInputError(f"landmark coordinates must have shape (n, k, 2 or 3), got "
                             f"{coords.shape}")
     ids = [str(i + 1) for i in range(len(coords))] if ids is None else [str(i) for i in ids]
     if len(ids) != len(coords):
-        raise KeyframeError(f"{len(ids)} ids for {len(coords)} configurations")
+        raise InvalidInputError(f"{len(ids)} ids for {len(coords)} configurations")
+    if not np.all(np.isfinite(coords)):
+        raise InvalidInputError("landmark coordinates must be finite")
+    # One id per line in a TPS file: line breaks in a name (a file name, say) are escaped.
+    ids = [i.replace("\r", "\\r").replace("\n", "\\n") for i in ids]
     return coords, ids
 
 
@@ -401,7 +502,7 @@ def write_tps(path: str | os.PathLike, coords, ids: Sequence[str] | None = None,
     parts = []
     for sid, x in zip(ids, coords, strict=True):
         parts.append(f"{key}={len(x)}")
-        parts += [" ".join(f"{v:.10g}" for v in row) for row in x]
+        parts += [" ".join(map(repr, row.tolist())) for row in x]
         parts.append(f"ID={sid}")
     with AtomicFile(path, inputs=inputs) as tmp:
         tmp.write_text("\n".join(parts) + "\n")
@@ -431,5 +532,5 @@ def write_landmarks_csv(path: str | os.PathLike, coords, ids: Sequence[str] | No
         w = csv.writer(fh, delimiter=delimiter)
         w.writerow(["id"] + [f"{a}{j + 1}" for j in range(k) for a in "xyz"[:d]])
         for sid, x in zip(ids, coords, strict=True):
-            w.writerow([sid] + [f"{v:.10g}" for v in x.ravel()])
+            w.writerow([sid] + list(map(repr, x.ravel().tolist())))
     return Path(path)
