@@ -72,7 +72,8 @@ def test_tps_3d_curves_and_missing(tmp_path):
         load_landmarks(r)
     s = tmp_path / "count.tps"
     s.write_text("LM=3\n1 2\n3 4\n5 6\nLM=4\n1 2\n3 4\n5 6\n7 8\nID=x\n")
-    with pytest.raises(LandmarkFileError, match="specimen 'x' has 4 landmarks, 1 of the 2 specimens have 3"):
+    with pytest.raises(LandmarkFileError,
+                       match="specimen 'x' has 4 landmarks, 1 of the 2 specimens have 3"):
         load_landmarks(s)
 
 

@@ -15,8 +15,9 @@
 
 Values ``NA``, ``NaN``, ``?`` or empty cells are missing landmarks: an error naming specimen and
 landmark (GPA needs complete configurations). A UTF-8 byte-order mark is ignored. Every count a
-file declares is checked against what the file holds before anything is built. References: F. J. Rohlf, *tpsDig* and *NTSYSpc*
-documentation; geomorph's ``readland.tps`` and ``readland.nts`` (Adams, Collyer & Kaliontzopoulou).
+file declares is checked against what the file holds before anything is built.
+References: F. J. Rohlf, *tpsDig* and *NTSYSpc* documentation; geomorph's ``readland.tps``
+and ``readland.nts`` (Adams, Collyer & Kaliontzopoulou).
 """
 
 from __future__ import annotations
