@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import logging
 import math
 import os
@@ -19,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .errors import InvalidInputError, MorphError
+from .errors import InputWarning, InvalidInputError, MorphError
 from .mesh import ALL_METHODS, BLENDS, MAX_FRAMES, POSES, SPACES, WEIGHTS
 from .mesh.targets import DEFAULT_TOLERANCE, TARGET_KINDS
 from .render import PLOT_KINDS, UP_AXES, Camera, RenderStyle
@@ -366,7 +367,18 @@ def _camera_and_style(args, labels: tuple[str, ...] = ()):
 
 
 def _jobs(args) -> int:
-    return default_jobs() if args.jobs is None else args.jobs
+    """``--jobs``, at most one worker per available core: more only share the cores, and
+    each worker process holds its own renderer (a warning says so)."""
+    from .render.parallel import available_cores
+
+    if args.jobs is None:
+        return default_jobs()
+    cores = available_cores()
+    if args.jobs > cores:
+        warnings.warn(InputWarning(f"--jobs {args.jobs}: this machine has {cores} available "
+                                   f"cores; using {cores} workers"), stacklevel=2)
+        return cores
+    return args.jobs
 
 
 def _animate(args, keyframes=None) -> int:
@@ -613,7 +625,10 @@ def cmd_info(args) -> int:
         items, faces, names = _keyframe_inputs(args.keyframes, args.shape_keys)
         vertices, faces = load_keyframes(items, faces)
         w, weighting = vertex_weights(vertices, faces, args.weights), args.weights
-    d = distance_matrix(vertices, weights=w)
+    # The n x n table is printed only for a readable number of shapes (or asked for in full
+    # with --json / --csv): no quadratic work for a table nobody can read.
+    table = args.json or args.csv or len(vertices) <= INFO_TABLE_MAX
+    d = distance_matrix(vertices, weights=w) if table or not landmarks else None
     mean = frechet_mean(vertices, weights=w)
     k, dim = vertices[0].shape
     space = KendallShapes(k, dim, weights=w)
@@ -631,17 +646,33 @@ def cmd_info(args) -> int:
         print(f"{len(vertices)} keyframes, {k} vertices, {len(faces)} faces each; "
               "connectivity shared (same vertex count, identical faces)")
     width = max(len(n) for n in names)
-    print(f"\nRiemannian shape distances (radians, {weighting} weights):")
-    print(" " * (width + 1) + " ".join(f"{i:>7d}" for i in range(len(names))) + "    to mean")
-    for i, (name, row) in enumerate(zip(names, d, strict=True)):
-        print(f"{name:>{width}s} " + " ".join(f"{v:7.4f}" for v in row)
-              + f"    {to_mean[i]:7.4f}   ({i})")
+    if table:
+        print(f"\nRiemannian shape distances (radians, {weighting} weights); the last column "
+              "is the distance to the mean, then the shape's number:")
+        print(" " * (width + 1) + " ".join(f"{i:>7d}" for i in range(len(names)))
+              + "    to mean")
+        for i, (name, row) in enumerate(zip(names, d, strict=True)):
+            print(f"{name:>{width}s} " + " ".join(f"{v:7.4f}" for v in row)
+                  + f"    {to_mean[i]:7.4f}   ({i})")
+    else:
+        print(f"\nRiemannian shape distance to the mean (radians, {weighting} weights); the "
+              f"table of all pairs is shown for at most {INFO_TABLE_MAX} shapes (--csv or "
+              "--json write it):")
+        for name, dm in zip(names, to_mean, strict=True):
+            print(f"{name:>{width}s} {dm:7.4f}")
     state = "converged" if mean.converged else "NOT converged"
     print(f"\nFrechet mean: {state} in {mean.n_iter} iterations, "
           f"variance {mean.variance:.4g} rad^2")
-    print("\nTurn between consecutive keyframes (degrees): "
-          + " ".join(f"{t:.0f}" for t in turns))
-    for i in np.flatnonzero(turns > TURN_WARNING):
+    if len(turns) <= INFO_TABLE_MAX:
+        print("\nTurn between consecutive keyframes (degrees): "
+              + " ".join(f"{t:.0f}" for t in turns))
+    large = np.flatnonzero(turns > TURN_WARNING)
+    if len(large) > MAX_TURN_WARNINGS:
+        print(f"Warning: {len(large)} consecutive pairs turn by more than {TURN_WARNING:.0f} "
+              f"degrees (the first: {names[large[0]]} -> {names[large[0] + 1]}); the morph "
+              "turns the shorter way round, which may not be the way you expect")
+        large = ()
+    for i in large:
         print(f"Warning: {names[i]} -> {names[i + 1]} turns by {turns[i]:.0f} degrees; the "
               "morph turns the shorter way round, which may not be the way you expect (add a "
               "keyframe in between to choose)")
@@ -652,6 +683,10 @@ def cmd_info(args) -> int:
     return 0
 
 
+#: ``info`` prints the table of all pairwise distances for at most this many shapes.
+INFO_TABLE_MAX = 60
+#: Beyond this many large turns, ``info`` sums them up in one line.
+MAX_TURN_WARNINGS = 5
 #: Consecutive keyframes turned by more than this many degrees get a warning from ``info``.
 TURN_WARNING = 150.0
 
@@ -1122,8 +1157,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with warnings.catch_warnings():
             # A successful run prints only its result: numerical or library warnings are
-            # either handled (and reported by the command) or noise.
+            # either handled (and reported by the command) or noise. morph's own warnings
+            # about suspicious input are one line each.
             warnings.simplefilter("ignore")
+            warnings.simplefilter("always", InputWarning)
+            warnings.showwarning = functools.partial(_show_warning, args)
             return args.func(args)
     except MorphError as exc:
         return _fail(args, str(exc))
@@ -1132,7 +1170,8 @@ def main(argv: list[str] | None = None) -> int:
             return _broken_pipe()
         return _fail(args, f"{exc.filename or ''}: {exc.strerror or exc}")
     except MemoryError:
-        return _fail(args, "out of memory; ask for fewer frames or a smaller --size")
+        return _fail(args, f"out of memory; {OUT_OF_MEMORY_HINTS.get(args.command, '')}"
+                     .rstrip("; "))
     except KeyboardInterrupt:
         return _fail(args, "interrupted, no output written", EXIT_INTERRUPTED)
     except Terminated as exc:
@@ -1141,6 +1180,26 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
+
+
+#: What to try after running out of memory, by command.
+OUT_OF_MEMORY_HINTS = {
+    "animate": "ask for fewer frames or a smaller --size",
+    "modes": "ask for fewer frames or a smaller --size",
+    "view": "ask for fewer frames",
+    "demo": "ask for fewer frames or a smaller --size",
+    "export": "ask for fewer frames (--frames) or fewer targets (--targets)",
+    "info": "use fewer shapes",
+    "procrustes": "use fewer shapes",
+    "plot": "use fewer shapes",
+}
+
+
+def _show_warning(args, message, category, filename, lineno, file=None, line=None) -> None:
+    try:
+        print(_one_line(f"morph {args.command}: warning: {message}"), file=sys.stderr)
+    except OSError:
+        pass
 
 
 def _fail(args, message: str, code: int = EXIT_USAGE) -> int:

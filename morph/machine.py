@@ -5,7 +5,12 @@ from __future__ import annotations
 
 import os
 
-__all__ = ["available_cores", "physical_memory"]
+from .errors import ResourceError
+
+__all__ = ["available_cores", "physical_memory", "check_memory", "MEMORY_SHARE", "format_bytes"]
+
+#: Work estimated to need more than this share of the physical memory is refused up front.
+MEMORY_SHARE = 0.5
 
 
 def available_cores() -> int:
@@ -22,3 +27,32 @@ def physical_memory() -> int:
         return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):  # pragma: no cover - not POSIX
         return 2**62
+
+
+def format_bytes(n: float) -> str:
+    """A byte count for people: "3.2 GB"."""
+    for unit in ("bytes", "KB", "MB", "GB", "TB"):
+        if n < 1000 or unit == "TB":
+            return f"{n:.0f} {unit}" if unit == "bytes" else f"{n:.1f} {unit}"
+        n /= 1000
+    return f"{n:.1f} TB"  # pragma: no cover
+
+
+def check_memory(nbytes: float, what: str, hint: str) -> None:
+    """Raise :class:`~morph.errors.ResourceError` if ``nbytes`` exceed MEMORY_SHARE of the
+    physical memory, naming the estimate.
+
+    Parameters
+    ----------
+    nbytes : float
+        Estimated peak memory of the work.
+    what : str
+        The work, e.g. "all pairwise distances of 20,000 shapes".
+    hint : str
+        What to do instead.
+    """
+    limit = MEMORY_SHARE * physical_memory()
+    if nbytes > limit:
+        raise ResourceError(f"{what} would need about {format_bytes(nbytes)} of memory, more "
+                            f"than {MEMORY_SHARE:.0%} of this machine's "
+                            f"{format_bytes(physical_memory())}; {hint}")

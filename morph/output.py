@@ -21,11 +21,14 @@ other unique names and ignore such leftovers.
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import json
 import os
 import re
 import shutil
 import tempfile
+import uuid
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
@@ -176,6 +179,18 @@ def _protected_folders() -> list[tuple[Path, str]]:
     return out
 
 
+@contextlib.contextmanager
+def _locked(folder: Path):
+    """An exclusive advisory lock on a folder (flock on its descriptor), so that two runs
+    committing into it take turns."""
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
 class OutputFolder:
     """A folder of numbered output files (``frame-0000.png``, ...) written safely.
 
@@ -207,6 +222,8 @@ class OutputFolder:
         self.force = bool(force)
         self.names: list[str] = []
         self.done = False
+        self.run = uuid.uuid4().hex  # tells this run's marker from another's
+        self.seen_run: str | None = None
         self.stale = self._check()
         parent = self.target if self.target.is_dir() else self.target.parent
         try:
@@ -243,15 +260,17 @@ class OutputFolder:
         entries = [e.name for e in os.scandir(target)
                    if not is_temporary(e.name) and e.name != MARKER]
         marker = _read_marker(target)
+        self.seen_run = None if marker is None else marker.get("run")
         if marker is not None:
             if marker.get("kind") != self.kind:
                 self._refuse(f"a morph output of another kind ({marker.get('kind')!r} files)")
                 return set()
             return {n for n in marker["files"] if self.pattern.fullmatch(n)}
-        if all(self.pattern.fullmatch(n) for n in entries):
-            return set(entries)  # only files of our own naming: a previous output
-        self._refuse("a folder that holds other files")
-        return set()  # forced: nothing of the old content is ours
+        if entries:
+            # Files named like ours but no marker (frames a user extracted with ffmpeg's
+            # frame-%04d.png, say) are not ours: only a marker makes a folder morph's.
+            self._refuse("a folder that holds other files (no morph marker)")
+        return set()  # empty, or forced: nothing of the old content is ours
 
     # -- writing -----------------------------------------------------------------------------
     def path(self, name: str) -> Path:
@@ -264,7 +283,8 @@ class OutputFolder:
         return self.staging / name
 
     def _write_marker(self, folder: Path) -> None:
-        data = {"tool": "morph", "kind": self.kind, "files": sorted(self.names)}
+        data = {"tool": "morph", "kind": self.kind, "run": self.run,
+                "files": sorted(self.names)}
         fd, tmp = tempfile.mkstemp(prefix=TMP_PREFIX, dir=folder)
         with os.fdopen(fd, "w") as fp:
             json.dump(data, fp)
@@ -281,23 +301,32 @@ class OutputFolder:
                 os.chmod(self.staging, 0o777 & ~_umask())
                 try:
                     os.rename(self.staging, self.target)  # atomic; fails if made non-empty
-                except OSError:  # another process made the folder meanwhile: check it again
-                    self.stale = self._check()
+                except OSError:  # another process made the folder meanwhile
+                    self._concurrent()
                 else:
                     self.done = True
                     return [self.target / n for n in self.names]
-            for name in self.names:
-                os.replace(self.staging / name, self.target / name)
-            for name in self.stale - set(self.names):
-                if _resolved(self.target / name) not in self.inputs:
-                    (self.target / name).unlink(missing_ok=True)
-            self._write_marker(self.target)
+            with _locked(self.target):
+                marker = _read_marker(self.target)
+                if (None if marker is None else marker.get("run")) != self.seen_run:
+                    self._concurrent()
+                for name in self.names:
+                    os.replace(self.staging / name, self.target / name)
+                for name in self.stale - set(self.names):
+                    if _resolved(self.target / name) not in self.inputs:
+                        (self.target / name).unlink(missing_ok=True)
+                self._write_marker(self.target)
             shutil.rmtree(self.staging, ignore_errors=True)
         except BaseException:
             self.discard()
             raise
         self.done = True
         return [self.target / n for n in self.names]
+
+    def _concurrent(self) -> None:
+        raise UnsafeOutputError(
+            f"{self.target}: another run wrote into this folder while this one ran; nothing "
+            "of this run was written (run it again)")
 
     def discard(self) -> None:
         """Remove the staging folder (ours only); the target is left as it was."""

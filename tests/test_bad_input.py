@@ -144,13 +144,48 @@ def test_previous_output_is_replaced_whole_without_mixing(sandbox, capsys):
     assert run(["export", *keys, "-o", out, "--frames", 3]) == 0
     assert sorted(p.name for p in out.iterdir()) == [MARKER] + [f"frame-000{i}.ply"
                                                                for i in range(3)]
-    # a folder with only morph's own names (marker lost) still counts as a previous output
-    (out / MARKER).unlink()
     assert run(["export", *keys, "-o", out, "--frames", 2]) == 0
     assert sorted(p.name for p in out.iterdir()) == [MARKER, "frame-0000.ply", "frame-0001.ply"]
-    # but an output of another kind is not replaced
+    # an output of another kind is not replaced
     assert_refused(capsys, root, ["export", *keys, "-o", out, "--frames", 2, "--format", "obj"],
                    "another kind")
+
+
+def test_frames_named_like_ours_without_marker_are_foreign(sandbox, capsys):
+    """A user's own frame-%04d.png sequence (ffmpeg's naming) is not a morph output: refused,
+    and with --force only morph's listed names are written, nothing of the user's removed."""
+    root, work, keys = sandbox
+    out = root / "extracted"
+    out.mkdir()
+    for i in range(10):
+        (out / f"frame-{i:04d}.png").write_bytes(b"user frame %d" % i)
+    before = snapshot(root)
+    assert_refused(capsys, root, ["animate", *keys, "-o", out, "--frames", 3, *TINY],
+                   "no morph marker")
+    assert snapshot(root) == before
+    assert run(["animate", *keys, "-o", out, "--frames", 3, *TINY, "--force"]) == 0
+    for i in range(3, 10):  # not morph's: kept as they were
+        assert (out / f"frame-{i:04d}.png").read_bytes() == b"user frame %d" % i
+
+
+def test_concurrent_runs_into_one_folder_never_report_a_false_success(sandbox):
+    """Two runs writing PNG frames into the same folder at once: every run that reports
+    success left its own complete sequence (the later one fails, or ran after)."""
+    root, work, keys = sandbox
+    out = root / "both"
+    procs = [subprocess.Popen([EXE, "animate", *map(str, keys), "-o", str(out), "--frames",
+                               str(n), "--size", "32x32", "--quiet"], stderr=subprocess.PIPE,
+                              text=True) for n in (40, 6)]
+    codes = [p.wait(timeout=300) for p in procs]
+    errs = [p.stderr.read() for p in procs]
+    assert 0 in codes, errs
+    names = sorted(p.name for p in out.glob("frame-*.png"))
+    winners = [n for n, c in zip((40, 6), codes, strict=True) if c == 0]
+    # the folder holds exactly the sequence of one run that succeeded, never a mix
+    assert len(names) in winners
+    assert names == [f"frame-{i:04d}.png" for i in range(len(names))]
+    for c, e in zip(codes, errs, strict=True):
+        assert c == 0 or (c == 2 and "another run wrote into this folder" in e), e
 
 
 def test_png_folder_output_is_also_safe(sandbox, capsys):

@@ -12,15 +12,38 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..machine import check_memory
 from ..manifolds import KendallShapes, kabsch_from_cross
 from ..types import MeshLike, Shapes, Weights
 from .cluster import check_client
 from .inputs import as_shapes, shape_space
 
-__all__ = ["shape_distance", "distance_matrix", "pair_distances", "block_pairs",
+__all__ = ["shape_distance", "distance_matrix", "distance_matrix_bytes", "pair_distances",
+           "block_pairs",
            "DISTANCE_KINDS"]
 
 DISTANCE_KINDS = ("riemannian", "partial", "full")
+
+
+#: Temporary bytes per pair and per (dim x dim) entry while distances are computed (the cross
+#: covariance, its SVD factors and their products), and the bound on them per block of rows.
+PAIR_BYTES, PAIR_BLOCK_BYTES = 96, 1 << 28
+#: The result and its symmetrised copy: bytes per pair of a distance matrix.
+MATRIX_BYTES = 24
+
+
+def distance_matrix_bytes(n: int) -> int:
+    """Estimated peak memory of :func:`distance_matrix` for ``n`` shapes, in bytes.
+
+    Parameters
+    ----------
+    n : int
+
+    Returns
+    -------
+    int
+    """
+    return MATRIX_BYTES * n * n + PAIR_BLOCK_BYTES
 
 
 def _convert(rho: np.ndarray, kind: str) -> np.ndarray:
@@ -87,6 +110,8 @@ def distance_matrix(shapes: Shapes, *, weights: Weights = None,
     """
     _convert(np.zeros(1), kind)  # check `kind` before any work
     xs, w = as_shapes(shapes, weights)
+    check_memory(distance_matrix_bytes(len(xs)),
+                 f"all pairwise distances of {len(xs):,} shapes", "use fewer shapes")
     m = shape_space(xs, w)
     z = m.project(xs)
     if client is None:
@@ -116,12 +141,18 @@ def pair_distances(za: np.ndarray, zb: np.ndarray, weights: np.ndarray,
     """
     na, k, d = za.shape
     nb = len(zb)
-    fa = za.transpose(1, 0, 2).reshape(k, na * d)
     fb = zb.transpose(1, 0, 2).reshape(k, nb * d)
-    gram = fa.T @ (weights[:, None] * fb)
-    cross = gram.reshape(na, d, nb, d).transpose(0, 2, 1, 3)  # cross[a, b] = Z_a^T W Z_b
-    _, s = kabsch_from_cross(np.swapaxes(cross, -1, -2))  # rotation of Z_b onto Z_a
-    sigma = np.clip(s.sum(-1), -1.0, 1.0)
+    wb = weights[:, None] * fb
+    # Rows of za in blocks: the cross-covariances and their SVDs take ~PAIR_BYTES bytes a pair,
+    # far more than the result's 8.
+    rows = max(1, PAIR_BLOCK_BYTES // (PAIR_BYTES * d * d * max(nb, 1)))
+    sigma = np.empty((na, nb))
+    for i in range(0, na, rows):
+        block = za[i : i + rows]
+        fa = block.transpose(1, 0, 2).reshape(k, len(block) * d)
+        cross = (fa.T @ wb).reshape(len(block), d, nb, d).transpose(0, 2, 1, 3)
+        _, sv = kabsch_from_cross(np.swapaxes(cross, -1, -2))  # rotation of Z_b onto Z_a
+        sigma[i : i + rows] = np.clip(sv.sum(-1), -1.0, 1.0)
     rho = 2.0 * np.arctan2(np.sqrt(np.maximum(2 - 2 * sigma, 0)), np.sqrt(2 + 2 * sigma))
     # The trace formula gives rho to ~1e-16 / rho: below ~1e-4 recompute from the configurations.
     close = sigma > 1 - 1e-8

@@ -18,7 +18,11 @@ from ..types import Shapes, Weights
 from .inputs import as_shapes, shape_space
 from .mean import FrechetMean, frechet_mean
 
-__all__ = ["tangent_pca", "TangentPCA"]
+__all__ = ["tangent_pca", "TangentPCA", "NO_VARIATION"]
+
+#: Shapes whose Logs at the mean are all below this (radians, on unit pre-shapes) do not
+#: differ beyond rounding: a PCA of them would only sort rounding noise into "modes".
+NO_VARIATION = 1e-9
 
 
 @dataclass(frozen=True)
@@ -71,6 +75,8 @@ class TangentPCA:
         if not 0 <= i < len(self.components):
             raise InvalidInputError(f"mode {i} does not exist: there are {len(self.components)}")
         a_arr = np.asarray(a, dtype=float)
+        if not np.all(np.isfinite(a_arr)):
+            raise InvalidInputError(f"`a` must be finite, got {a!r}")
         v = a_arr.reshape(a_arr.shape + (1, 1)) * self.std[i] * self.components[i]
         z = self.space.exp(self.mean, v)
         return self.size * z + self.centroid if world else z
@@ -97,13 +103,26 @@ def tangent_pca(shapes: Shapes, n_components: int | None = None, *, weights: Wei
     -------
     TangentPCA
     """
+    if mean is not None and not isinstance(mean, FrechetMean):
+        raise InvalidInputError(f"`mean` must be a FrechetMean (from frechet_mean), got "
+                                f"{type(mean).__name__}")
+    if n_components is not None and (isinstance(n_components, bool)
+                                     or not isinstance(n_components, int | np.integer)):
+        raise InvalidInputError(f"`n_components` must be a whole number, got {n_components!r}")
     xs, w = as_shapes(shapes, weights)
     n, k, d = xs.shape
     m = shape_space(xs, w)
-    fm = mean or frechet_mean(xs, weights=w)
+    fm = mean if mean is not None else frechet_mean(xs, weights=w)
+    if fm.mean.shape != (k, d):
+        raise InvalidInputError(f"`mean` is a mean of ({fm.mean.shape[0]}, "
+                                f"{fm.mean.shape[1]}) configurations, the shapes are ({k}, {d})")
     logs = m.log(fm.mean, m.project(xs))  # (n, k, d)
     root = np.sqrt(m.weights)[:, None]
     u, sv, vt = np.linalg.svd((logs * root).reshape(n, k * d), full_matrices=False)
+    if sv[0] < NO_VARIATION:
+        raise InvalidInputError(
+            f"the {n} shapes do not differ (largest tangent deviation {sv[0]:.1e} rad): "
+            "there is no variation to analyse")
     rank = int(np.sum(sv > 1e-10 * max(sv[0], 1e-300)))
     if mean is None:
         # At the Fréchet mean the Logs sum to zero: n shapes span at most n - 1 directions

@@ -13,6 +13,7 @@ Subclasses say how frames come out of their curves (:meth:`KeyframeMorph._comput
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Iterable, Iterator, Sequence
 from functools import cached_property
 from pathlib import Path
@@ -21,8 +22,8 @@ import numpy as np
 from numpy.typing import DTypeLike
 
 from ..curves import PiecewiseBezier, check_times, interpolate
-from ..errors import InvalidInputError
-from ..machine import physical_memory
+from ..errors import InputWarning, InvalidInputError
+from ..machine import check_memory
 from ..manifolds import KendallShapes, Manifold
 from ..types import ArrayLike, MeshLike, PathLike, Weights
 from .io import (
@@ -53,23 +54,31 @@ def _check_dtype(dtype) -> np.dtype:
     return dtype
 
 
-def check_excursion(curve: PiecewiseBezier, measure, limit: float, what: str, hint: str) -> None:
-    """Sample the curve densely; raise if ``measure`` of a sample exceeds ``limit``.
+def check_excursion(curve: PiecewiseBezier, measure, limit: float, what: str, hint: str, *,
+                    warn_at: float | None = None) -> None:
+    """Sample the curve densely; raise if ``measure`` of a sample exceeds ``limit``, and warn
+    (:class:`~morph.errors.InputWarning`) if it exceeds ``warn_at``.
 
     Very uneven keyframe times make cubic curves overshoot wildly (a size 10^7 times the
-    keyframes'): this turns that into a clear error naming the interval.
+    keyframes'): this turns that into a clear error naming the interval, and a milder
+    overshoot (frames 7 times as wide as the keyframes for times 0, 0.01, 1) into a warning.
     """
     n = 32 * len(curve.segments)
     ts = np.linspace(curve.times[0], curve.times[-1], n + 1)
     worst = measure(curve(ts))
     i = int(np.argmax(worst))
+    seg = int(min(np.searchsorted(curve.times, ts[i], side="right") - 1,
+                  len(curve.segments) - 1))
+    where = f"between times {curve.times[seg]:g} and {curve.times[seg + 1]:g}"
     if worst[i] > limit:
-        seg = int(min(np.searchsorted(curve.times, ts[i], side="right") - 1,
-                      len(curve.segments) - 1))
         raise InvalidInputError(
-            f"the keyframe times are too uneven: between times {curve.times[seg]:g} and "
-            f"{curve.times[seg + 1]:g} {what} would reach {worst[i]:.3g} (limit {limit:g}); "
-            f"space the times more evenly, add keyframes or use {hint}")
+            f"the keyframe times are too uneven: {where} {what} would reach {worst[i]:.3g} "
+            f"(limit {limit:g}); space the times more evenly, add keyframes or use {hint}")
+    if warn_at is not None and worst[i] > warn_at:
+        times = ", ".join(f"{t:g}" for t in curve.times)
+        warnings.warn(InputWarning(
+            f"keyframe times {times}: {where} {what} reaches {worst[i]:.3g}; uneven times make "
+            f"the curve overshoot (space them more evenly or use {hint})"), stacklevel=3)
 
 
 class KeyframeMorph:
@@ -222,11 +231,9 @@ class KeyframeMorph:
         dtype = _check_dtype(dtype)
         if len(ts) == 0:
             return np.empty((0, self.n_vertices, 3), dtype=dtype)
-        need = len(ts) * self.n_vertices * 3 * dtype.itemsize
-        if need > physical_memory():
-            raise InvalidInputError(
-                f"{len(ts)} frames of {self.n_vertices} vertices need {need / 2**30:.1f} GiB, "
-                "more than this machine's memory; use iter_frames to stream them")
+        check_memory(len(ts) * self.n_vertices * 3 * dtype.itemsize,
+                     f"{len(ts):,} frames of {self.n_vertices:,} vertices",
+                     "use iter_frames to stream them")
         return self._compute_frames(ts, dtype)
 
     def _compute_frames(self, ts: np.ndarray, dtype: np.dtype) -> np.ndarray:

@@ -356,12 +356,16 @@ def load_keyframes(
 def _check_faces(f: np.ndarray, label: str) -> np.ndarray:
     if f.ndim != 2 or f.shape[1] != 3:
         raise KeyframeError(f"{label}: faces must be triangles of shape (M, 3), got {f.shape}")
+    if len(f) == 0:
+        raise KeyframeError(f"{label}: no faces; a keyframe mesh needs at least one triangle")
     if not np.issubdtype(f.dtype, np.integer) or f.min() < 0:
         raise KeyframeError(f"{label}: faces must be non-negative integer vertex indices")
     return f.astype(np.int64)
 
 
 def _check_not_degenerate(v: np.ndarray, label: str) -> None:
+    if v.ndim != 2 or v.shape[1] != 3 or len(v) < 3:
+        raise KeyframeError(f"{label}: vertices must have shape (N >= 3, 3), got {v.shape}")
     centred = v - v.mean(axis=0)
     scale = np.abs(centred).max()
     # Relative to the coordinates' own scale (valid shapes may be 1e-30 or 1e200 across):

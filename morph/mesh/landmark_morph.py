@@ -23,6 +23,7 @@ import numpy as np
 
 from ..curves import METHODS, check_times, interpolate
 from ..errors import InvalidInputError, KeyframeError
+from ..machine import check_memory
 from ..manifolds import Euclidean, KendallShapes
 from ..types import ArrayLike
 from .blend import BLENDS
@@ -30,8 +31,12 @@ from .frames import MAX_FRAMES
 from .io import as_float_array
 from .landmarks import Landmarks, load_landmarks
 from .morph import align_in_sequence
+from .safe_read import read_regular_file
 
 __all__ = ["LandmarkMorph", "load_links"]
+
+#: Arrays of the frames' size that frames() holds at once (shape curve, reference, result).
+FRAME_TEMPORARIES = 6
 
 
 class LandmarkMorph:
@@ -134,6 +139,10 @@ class LandmarkMorph:
         ts = np.atleast_1d(as_float_array(ts, "`ts`"))
         if ts.ndim != 1:
             raise InvalidInputError(f"`ts` must be 1-D, got shape {ts.shape}")
+        k, d = self.keyframes.shape[1:]
+        # the frames and a few (F, k, d) temporaries of the shape and pose curves
+        check_memory(FRAME_TEMPORARIES * len(ts) * k * d * 8, f"{len(ts):,} frames of {k} "
+                     "landmarks", "ask for fewer frames, or use iter_frames to stream them")
         if self._blend is not None:
             return self._blend(ts)
         z = self._shape(ts)
@@ -171,10 +180,7 @@ def load_links(path: str | os.PathLike, n_landmarks: int) -> np.ndarray:
         From 0.
     """
     path = Path(path)
-    try:
-        text = path.read_text(errors="replace")
-    except OSError as exc:
-        raise KeyframeError(f"{path.name}: cannot be read ({exc.strerror})") from None
+    text = read_regular_file(path, label=str(path)).decode("utf-8-sig", errors="replace")
     pairs = []
     for n, line in enumerate(text.splitlines(), start=1):
         line = line.split("#", 1)[0].replace(",", " ").strip()

@@ -51,6 +51,10 @@ SPACES = ("kendall", "deformation")
 #: A pose curve that leaves the keyframes' range by more than this factor (sizes) or this many
 #: extents (positions) is an error: it happens with very uneven keyframe times.
 MAX_EXCURSION = 10.0
+#: Warn (InputWarning) when frames grow beyond this multiple of the largest keyframe size, or
+#: stray further than this (in the same units as MAX_EXCURSION) outside the keyframes'
+#: positions: legal, but usually the sign of very uneven keyframe times.
+WARN_EXCURSION_SIZE, WARN_EXCURSION_POSITION = 1.5, 0.5
 
 
 def align_in_sequence(z: np.ndarray, full: KendallShapes):
@@ -187,7 +191,8 @@ class MeshMorph(KeyframeMorph):
         check_excursion(
             self.log_size_curve,
             lambda x: np.exp(np.maximum(x[:, 0] - hi, lo - x[:, 0])), MAX_EXCURSION,
-            "the size (relative to the keyframes' range)", "method 'geodesic'")
+            "the size (relative to the keyframes' range)", "method 'geodesic'",
+            warn_at=WARN_EXCURSION_SIZE)
 
     @cached_property
     def shape_curve(self) -> PiecewiseBezier:
@@ -212,7 +217,7 @@ class MeshMorph(KeyframeMorph):
                                      + np.maximum(box_lo - c / unit, 0), axis=1) / reach,
             MAX_EXCURSION,
             "the position (outside the keyframes' positions, relative to their extent)",
-            "method 'geodesic'")
+            "method 'geodesic'", warn_at=WARN_EXCURSION_POSITION)
         try:
             self.orientation_curve = self.curve_through(self.orientations, SO3())
         except CutLocusError:

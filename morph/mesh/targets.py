@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..machine import physical_memory
+from ..machine import check_memory
 from .frames import KeyframeMorph
 from .normals import VertexNormals
 
@@ -45,6 +45,10 @@ __all__ = ["MorphTargets", "morph_targets", "TARGET_KINDS", "DEFAULT_TOLERANCE"]
 #: The ways of choosing targets ("auto": exact when the morph allows it — blend or span, or
 #: frames when there are fewer samples than those need — else compressed).
 TARGET_KINDS = ("auto", "span", "blend", "compressed", "frames")
+#: Bytes per weight of frame targets while they are made and written (float64 and float32),
+#: and copies of the frames held at once while they are made, checked and written (measured:
+#: 7.5 GB at the peak for 5,000 frames of 3,900 vertices).
+FRAME_WEIGHT_BYTES, FRAME_TARGET_COPIES = 16, 16
 #: Default tolerance of compressed targets, relative to the diagonal of the frames' bounding box.
 DEFAULT_TOLERANCE = 1e-4
 #: Largest difference of a (unit) normal from the frame's that targets leave (~1.1 degrees).
@@ -126,12 +130,15 @@ def morph_targets(morph: KeyframeMorph, ts: np.ndarray, fps: float, *, kind: str
     if len(ts) == 0:
         raise InvalidInputError("no frames to export")
     # The samples, their differences and normals are held at once (about six copies).
-    need = 6 * (len(ts) + 1) * morph.n_vertices * 3 * 8
-    if need > physical_memory():
-        raise InvalidInputError(
-            f"{len(ts)} frames of {morph.n_vertices} vertices need about {need / 2**30:.1f} GiB "
-            "to turn into morph targets, more than this machine's memory; ask for fewer frames "
-            "(or write USD, which streams them)")
+    check_memory(6 * (len(ts) + 1) * morph.n_vertices * 3 * 8,
+                 f"morph targets of {len(ts):,} frames of {morph.n_vertices:,} vertices",
+                 "ask for fewer frames (or write USD, which streams them)")
+    if kind == "frames":  # before any work
+        # One weight per frame and target: the animation itself is F^2 numbers.
+        n = len(ts) + bool(morph.closed)
+        check_memory(FRAME_WEIGHT_BYTES * n**2 + FRAME_TARGET_COPIES * n * morph.n_vertices * 24,
+                     f"{n:,} frame targets of {morph.n_vertices:,} vertices",
+                     "ask for fewer frames, or use span or compressed targets")
     frames = morph.frames(ts)
     weights_blend = morph.blend_weights(ts)
     if morph.closed:
@@ -182,18 +189,25 @@ def morph_targets(morph: KeyframeMorph, ts: np.ndarray, fps: float, *, kind: str
     base_normals = normals_of(base)
     frame_normals = normals_of(frames)
     dn = frame_normals - base_normals
-    normal_targets = _fit(weights, dn)
+    # Frame targets have one weight 1 per sample: their normal targets are the normals'
+    # differences themselves (no F x F least squares, no F^2 N products).
+    normal_targets = dn if kind == "frames" else _fit(weights, dn)
     # What the position targets' weights cannot carry goes into normal-only targets (zero
     # displacement), the fewest that bring every normal within NORMAL_TOLERANCE.
-    rest = dn - np.tensordot(weights, normal_targets, axes=1)
+    rest = (np.zeros(1) if kind == "frames"
+            else dn - np.tensordot(weights, normal_targets, axes=1))
     if np.linalg.norm(rest, axis=-1).max() > NORMAL_TOLERANCE:
         extra_w, extra_t = _unit_weights(*_compressed(rest, NORMAL_TOLERANCE))
         weights = np.concatenate([weights, extra_w], axis=1)
         targets = np.concatenate([targets, np.zeros_like(extra_t)])
         normal_targets = np.concatenate([normal_targets, extra_t])
         names += [f"normals {j}" for j in range(len(extra_t))]
-    error = _position_error(base, targets, weights, frames)
-    shown = base_normals + np.tensordot(weights, normal_targets, axes=1)
+    if kind == "frames":
+        error = _frame_target_error(base, targets, frames)
+        shown = base_normals + normal_targets
+    else:
+        error = _position_error(base, targets, weights, frames)
+        shown = base_normals + np.tensordot(weights, normal_targets, axes=1)
     shown /= np.maximum(np.linalg.norm(shown, axis=-1, keepdims=True), 1e-300)
     cos = np.clip(np.sum(shown * frame_normals, axis=-1), -1.0, 1.0)
     sin = np.linalg.norm(np.cross(shown, frame_normals), axis=-1)
@@ -201,6 +215,13 @@ def morph_targets(morph: KeyframeMorph, ts: np.ndarray, fps: float, *, kind: str
     normal_error = float(np.arctan2(sin, cos)[has].max()) if has.any() else 0.0
     return MorphTargets(base, targets, weights, seconds, base_normals, normal_targets, kind,
                         error, normal_error, tol, tuple(names))
+
+
+def _frame_target_error(base, targets, frames) -> float:
+    """:func:`_position_error` for frame targets (sample f shows base + target f)."""
+    b = base.astype(np.float32).astype(float)
+    return max(float(np.linalg.norm(b + t.astype(np.float32) - x, axis=-1).max())
+               for t, x in zip(targets, frames, strict=True))
 
 
 def _position_error(base, targets, weights, frames, chunk: int = 16) -> float:

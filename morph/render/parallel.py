@@ -33,14 +33,17 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..machine import available_cores
 
-__all__ = ["SceneSpec", "render_parallel", "render_chunk", "available_cores", "CHUNK"]
+__all__ = ["SceneSpec", "render_parallel", "render_chunk", "available_cores", "CHUNK",
+           "connect_scheduler"]
 
 #: Frames per task.
 CHUNK = 8
 #: Chunks in flight per worker.
 IN_FLIGHT = 2
-#: Seconds to wait for a Dask scheduler to answer.
+#: Seconds to wait for a Dask scheduler to accept the connection.
 CONNECT_TIMEOUT = 10.0
+#: Seconds for the whole handshake with a scheduler (connection and first answer).
+HANDSHAKE_TIMEOUT = 15.0
 
 
 @dataclass(frozen=True)
@@ -190,7 +193,25 @@ def _stream(frames, submit, result, workers: int, write) -> tuple[int, list]:
             count += 1
 
 
-def _render_on_dask(frames, spec: SceneSpec, write, scheduler: str) -> tuple[int, list]:
+def connect_scheduler(scheduler: str, *, timeout: float = HANDSHAKE_TIMEOUT):
+    """A ``distributed.Client`` of the Dask scheduler at ``scheduler``, with its worker count.
+
+    The whole handshake is bounded (``timeout`` seconds): the connection is made in a daemon
+    thread, because a TCP service that accepts but never answers (an HTTP server, a silent
+    listener) makes ``Client`` wait for ever despite its ``timeout``. Only ``tcp://``
+    addresses (or ``host:port``) are taken: TLS needs security settings that morph does not
+    pass, and other transports stall before failing.
+
+    Parameters
+    ----------
+    scheduler : str
+    timeout : float, default: HANDSHAKE_TIMEOUT
+
+    Returns
+    -------
+    client : distributed.Client
+    workers : int
+    """
     try:
         from distributed import Client
     except ImportError:
@@ -199,18 +220,49 @@ def _render_on_dask(frames, spec: SceneSpec, write, scheduler: str) -> tuple[int
     from distributed.comm.addressing import parse_address, parse_host_port
 
     try:  # the address's form first: a Client made from a bad one hangs when collected
-        parse_host_port(parse_address(scheduler)[1])
+        scheme, location = parse_address(scheduler)
+        parse_host_port(location)
     except (ValueError, TypeError) as exc:
         raise InvalidInputError(
             f"the Dask scheduler address {scheduler!r} is not of the form tcp://host:8786 "
             f"({exc})") from None
-    try:
-        client = Client(scheduler, timeout=CONNECT_TIMEOUT, set_as_default=False)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise InvalidInputError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+    if scheme != "tcp":
+        raise InvalidInputError(f"the Dask scheduler address {scheduler!r}: only tcp:// "
+                                f"addresses are supported, not {scheme}://")
+    outcome: dict = {}
+
+    def handshake() -> None:
+        try:
+            client = Client(scheduler, timeout=min(CONNECT_TIMEOUT, timeout),
+                            set_as_default=False)
+            try:
+                outcome["workers"] = len(client.scheduler_info().get("workers", {}))
+            except BaseException:
+                client.close()
+                raise
+            outcome["client"] = client
+        except BaseException as exc:  # handed to the caller's thread
+            outcome["error"] = exc
+
+    thread = threading.Thread(target=handshake, name="morph-dask-connect", daemon=True)
+    thread.start()
+    thread.join(timeout)
+    if thread.is_alive():
+        raise InvalidInputError(f"the Dask scheduler at {scheduler} did not answer within "
+                                f"{timeout:g} s; is a Dask scheduler listening there?")
+    exc = outcome.get("error")
+    if exc is not None:
+        if isinstance(exc, OSError | TimeoutError | ValueError | TypeError):
+            raise InvalidInputError(f"cannot reach the Dask scheduler at {scheduler}: "
+                                    f"{exc}") from None
+        raise exc
+    return outcome["client"], max(1, outcome["workers"])
+
+
+def _render_on_dask(frames, spec: SceneSpec, write, scheduler: str) -> tuple[int, list]:
+    client, workers = connect_scheduler(scheduler)
     futures: list = []
     try:
-        workers = max(1, len(client.scheduler_info().get("workers", {})))
         remote_spec = client.scatter(spec, broadcast=True, hash=False)
 
         def submit(chunk):

@@ -128,8 +128,14 @@ def plot_mds(shapes: Shapes | None = None, *, distances: np.ndarray | None = Non
     matplotlib.figure.Figure
     """
     d = distance_matrix(shapes, weights=weights) if distances is None else np.asarray(distances)
+    if d.ndim != 2 or d.shape[0] != d.shape[1] or len(d) < 2:
+        raise InvalidInputError(f"an MDS plot needs the distances of at least 2 shapes, got "
+                                f"{'shape ' + str(d.shape) if d.ndim != 2 else len(d)}")
     names = _labels(labels, len(d))
     xy, lam = classical_mds(d, 2)
+    if xy.shape[1] < 2:  # two shapes: one axis carries all the distance
+        xy = np.pad(xy, ((0, 0), (0, 2 - xy.shape[1])))
+        lam = np.pad(lam, (0, 2 - len(lam)))
     positive = lam[lam > 0].sum()
     share = lam[:2] / positive * 100 if positive > 0 else np.zeros(2)
     fig = _figure()
