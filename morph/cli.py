@@ -20,9 +20,10 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .errors import InputWarning, InvalidInputError, MorphError
+from .errors import InputWarning, InvalidInputError, MorphError, Terminated
 from .mesh import ALL_METHODS, BLENDS, MAX_FRAMES, POSES, SPACES, WEIGHTS
 from .mesh.targets import DEFAULT_TOLERANCE, TARGET_KINDS
+from .output import clear_signals, note_signal
 from .render import PLOT_KINDS, UP_AXES, Camera, RenderStyle
 
 
@@ -42,12 +43,6 @@ SECONDS_PER_VGA_FRAME = 0.06
 MAX_RENDER_SECONDS = 24 * 3600
 
 
-class Terminated(BaseException):
-    """Raised from the SIGTERM/SIGHUP handler so that cleanup runs as for Ctrl-C."""
-
-    def __init__(self, signum: int):
-        super().__init__(signum)
-        self.signum = signum
 DEMO_SET = "starfish"
 #: Machines with at most this many cores render in one process by default: on 2 cores llvmpipe's
 #: own two threads take the gain, and two workers were measured 1-2% faster, not worth a fork.
@@ -833,11 +828,12 @@ def cmd_modes(args) -> int:
 
 
 def cmd_view(args) -> int:
-    from .render.preview import Preview, has_display
+    from .render.preview import Preview, display_problem
 
-    if not has_display():  # before anything is built
-        raise MorphError("morph view needs a display, and none was found ($DISPLAY is not "
-                         "set); write an animation with morph animate instead")
+    problem = display_problem()  # before anything is built, and before VTK touches it
+    if problem is not None:
+        raise MorphError(f"morph view needs a display: {problem}; write an animation with "
+                         "morph animate instead")
     if _landmark_inputs(args.keyframes):
         raise MorphError("morph view shows meshes; for landmark files use morph animate")
     morph = _build_morph(args)
@@ -1137,7 +1133,13 @@ def _one_line(text: str) -> str:
 
 
 def _raise_terminated(signum, frame):
+    note_signal(signum)  # kept even if the exception below lands where Python drops it
     raise Terminated(signum)
+
+
+def _raise_interrupt(signum, frame):
+    note_signal(signum)
+    raise KeyboardInterrupt
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -1149,9 +1151,13 @@ def main(argv: list[str] | None = None) -> int:
         warnings.simplefilter("ignore")
         args = parser.parse_args(argv)
     previous = {}
-    for sig in (signal.SIGTERM, signal.SIGHUP):
+    clear_signals()
+    handlers = {signal.SIGTERM: _raise_terminated, signal.SIGHUP: _raise_terminated}
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # not if ignored
+        handlers[signal.SIGINT] = _raise_interrupt
+    for sig, handler in handlers.items():
         try:
-            previous[sig] = signal.signal(sig, _raise_terminated)
+            previous[sig] = signal.signal(sig, handler)
         except ValueError:  # not the main thread: leave the signals alone
             pass
     try:

@@ -20,6 +20,7 @@ __all__ = [
     "EncoderError",
     "ResourceError",
     "InputWarning",
+    "Terminated",
 ]
 
 
@@ -75,3 +76,12 @@ class UnsafeOutputError(InvalidInputError):
 
 class EncoderError(MorphError, OSError):
     """Writing an output failed (the video encoder's exit status, an incomplete file)."""
+
+
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP arrived: raised so that clean-up runs as for Ctrl-C (not an
+    :class:`Exception`, so that ``except Exception`` does not swallow it)."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum

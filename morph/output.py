@@ -27,20 +27,55 @@ import json
 import os
 import re
 import shutil
+import signal
 import tempfile
 import uuid
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
-from .errors import UnsafeOutputError
+from .errors import Terminated, UnsafeOutputError
 
 __all__ = ["AtomicFile", "OutputFolder", "MARKER", "TMP_PREFIX", "check_not_an_input",
-           "is_temporary"]
+           "is_temporary", "note_signal", "check_signals", "clear_signals"]
 
 #: Name of the marker file that makes a folder a morph output (it lists the files written).
 MARKER = ".morph-output.json"
 #: Prefix of every temporary file and folder morph creates.
 TMP_PREFIX = ".morph-tmp-"
+
+
+#: Signals received by this process's handlers (see :func:`note_signal`).
+_received: list[int] = []
+
+
+def note_signal(signum: int) -> None:
+    """Record that a stopping signal arrived (called by the command line's handlers).
+
+    A handler's exception can be lost: raised inside a weakref callback or a ``__del__``
+    (numba's, say), Python prints "Exception ignored" and goes on. The record is not lost:
+    every commit checks it (:func:`check_signals`), so a run that was told to stop never
+    writes its output and reports success.
+
+    Parameters
+    ----------
+    signum : int
+    """
+    _received.append(signum)
+
+
+def check_signals() -> None:
+    """Raise :class:`KeyboardInterrupt` (SIGINT) or :class:`~morph.errors.Terminated` if a
+    stopping signal was recorded."""
+    if _received:
+        signum = _received[0]
+        if signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        raise Terminated(signum)
+
+
+def clear_signals() -> None:
+    """Forget recorded signals (at the start of a command)."""
+    _received.clear()
 
 
 def is_temporary(name: str) -> bool:
@@ -129,6 +164,7 @@ class AtomicFile:
         """Check the temporary file, give it the usual permissions and rename it over the
         target. On a failed check the temporary file is removed and the error re-raised."""
         try:
+            check_signals()
             if self.check is not None:
                 self.check(self.tmp)
             mode = (self.target.stat().st_mode & 0o777 if self.target.is_file()
@@ -294,6 +330,7 @@ class OutputFolder:
     def commit(self) -> list[Path]:
         """Move the new files into place, remove the previous sequence's other files."""
         try:
+            check_signals()
             for name in self.names:
                 os.chmod(self.staging / name, _default_mode())
             if not self.target.exists():

@@ -31,11 +31,12 @@ with the float32 rounding of the file, are reported.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InvalidInputError
+from ..errors import InputWarning, InvalidInputError
 from ..machine import check_memory
 from .frames import KeyframeMorph
 from .normals import VertexNormals
@@ -51,6 +52,9 @@ TARGET_KINDS = ("auto", "span", "blend", "compressed", "frames")
 FRAME_WEIGHT_BYTES, FRAME_TARGET_COPIES = 16, 16
 #: Default tolerance of compressed targets, relative to the diagonal of the frames' bounding box.
 DEFAULT_TOLERANCE = 1e-4
+#: The smallest tolerance taken: float32 storage alone rounds vertices by ~6e-8 of their
+#: coordinates' magnitude, which for a mesh away from the origin is more of its diagonal.
+MIN_TOLERANCE = 1e-6
 #: Largest difference of a (unit) normal from the frame's that targets leave (~1.1 degrees).
 NORMAL_TOLERANCE = 0.02
 #: Singular values of the span's columns below this (relative) are dependent columns.
@@ -126,6 +130,9 @@ def morph_targets(morph: KeyframeMorph, ts: np.ndarray, fps: float, *, kind: str
     rel = DEFAULT_TOLERANCE if tolerance is None else tolerance
     if not (isinstance(rel, int | float) and np.isfinite(rel) and rel > 0):
         raise InvalidInputError(f"`tolerance` must be a positive number, got {tolerance!r}")
+    if rel < MIN_TOLERANCE:
+        raise InvalidInputError(f"`tolerance` {rel:g} cannot be met by a file of float32 "
+                                f"values; the smallest is {MIN_TOLERANCE:g}")
     ts = morph.check_ts(ts)
     if len(ts) == 0:
         raise InvalidInputError("no frames to export")
@@ -213,6 +220,11 @@ def morph_targets(morph: KeyframeMorph, ts: np.ndarray, fps: float, *, kind: str
     sin = np.linalg.norm(np.cross(shown, frame_normals), axis=-1)
     has = np.linalg.norm(frame_normals, axis=-1) > 0
     normal_error = float(np.arctan2(sin, cos)[has].max()) if has.any() else 0.0
+    if error > tol:
+        warnings.warn(InputWarning(
+            f"the largest vertex error of the {kind} targets, {error:.2g}, exceeds the "
+            f"tolerance {tol:.2g} ({rel:g} of the diagonal): float32 storage rounds "
+            "coordinates far from the origin"), stacklevel=2)
     return MorphTargets(base, targets, weights, seconds, base_normals, normal_targets, kind,
                         error, normal_error, tol, tuple(names))
 

@@ -19,6 +19,7 @@ workers (start them with one thread each: ``dask worker ADDRESS --nthreads 1``).
 
 from __future__ import annotations
 
+import asyncio
 import multiprocessing
 import os
 import signal
@@ -193,6 +194,21 @@ def _stream(frames, submit, result, workers: int, write) -> tuple[int, list]:
             count += 1
 
 
+async def _probe_scheduler(scheduler: str, timeout: float) -> None:
+    """Connect with Dask's own protocol, ask the peer who it is, and raise unless it is a
+    scheduler; each step within ``timeout``."""
+    from distributed.comm import connect
+
+    comm = await asyncio.wait_for(connect(scheduler, timeout=timeout), timeout)
+    try:
+        await asyncio.wait_for(comm.write({"op": "identity", "reply": True}), timeout)
+        reply = await asyncio.wait_for(comm.read(), timeout)
+    finally:
+        comm.abort()
+    if not (isinstance(reply, dict) and reply.get("type") == "Scheduler"):
+        raise ValueError(f"the peer says it is {reply!r:.60}")
+
+
 def connect_scheduler(scheduler: str, *, timeout: float = HANDSHAKE_TIMEOUT):
     """A ``distributed.Client`` of the Dask scheduler at ``scheduler``, with its worker count.
 
@@ -233,6 +249,9 @@ def connect_scheduler(scheduler: str, *, timeout: float = HANDSHAKE_TIMEOUT):
 
     def handshake() -> None:
         try:
+            # The protocol first, with every step bounded: a Client half-made against a
+            # service that is not Dask's blocks the process's exit for its own timeout.
+            asyncio.run(_probe_scheduler(scheduler, timeout))
             client = Client(scheduler, timeout=min(CONNECT_TIMEOUT, timeout),
                             set_as_default=False)
             try:
@@ -252,10 +271,15 @@ def connect_scheduler(scheduler: str, *, timeout: float = HANDSHAKE_TIMEOUT):
                                 f"{timeout:g} s; is a Dask scheduler listening there?")
     exc = outcome.get("error")
     if exc is not None:
-        if isinstance(exc, OSError | TimeoutError | ValueError | TypeError):
+        if not isinstance(exc, Exception):  # KeyboardInterrupt, Terminated
+            raise exc
+        if isinstance(exc, OSError | TimeoutError):
             raise InvalidInputError(f"cannot reach the Dask scheduler at {scheduler}: "
                                     f"{exc}") from None
-        raise exc
+        # Anything else is what a service that is not Dask's makes the protocol do (an HTTP
+        # reply read as a frame length asks for exabytes).
+        raise InvalidInputError(f"what answers at {scheduler} is not a Dask scheduler "
+                                f"({type(exc).__name__})") from None
     return outcome["client"], max(1, outcome["workers"])
 
 

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import socket
+import struct
 import sys
 from collections.abc import Sequence
 
@@ -23,14 +25,73 @@ from .framing import Camera, fit_view
 from .plotter import Scene
 from .scene import RenderStyle, morph_label
 
-__all__ = ["Preview", "has_display"]
+__all__ = ["Preview", "has_display", "display_problem"]
+
+
+#: Seconds to wait for the X server of $DISPLAY to answer.
+DISPLAY_TIMEOUT = 2.0
+
+
+def _x_server_answers(display: str, timeout: float) -> str | None:
+    """None if an X server answers the connection set-up at ``display`` (``[host]:N[.S]``),
+    else why not. VTK's X window crashes the process (SIGSEGV) when no server answers."""
+    host, colon, rest = display.rpartition(":")
+    number = rest.split(".", 1)[0]
+    if not colon or not number.isdigit():
+        return f"$DISPLAY={display!r} is not of the form [host]:N"
+    try:
+        if host in ("", "unix"):
+            sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+            sock.settimeout(timeout)
+            path = f"/tmp/.X11-unix/X{number}"
+            try:
+                sock.connect(path)
+            except OSError:  # Linux's abstract namespace, as Xorg also listens there
+                sock.close()
+                sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+                sock.settimeout(timeout)
+                sock.connect("\0" + path)
+        else:
+            sock = socket.create_connection((host, 6000 + int(number)), timeout=timeout)
+    except OSError as exc:
+        return f"no X server at $DISPLAY={display!r} ({exc.strerror or exc})"
+    with sock:
+        try:
+            # The X11 connection set-up: little-endian, protocol 11.0, no authorisation. Any
+            # server answers with Failed (0), Success (1) or Authenticate (2).
+            sock.sendall(struct.pack("<cxHHHHxx", b"l", 11, 0, 0, 0))
+            first = sock.recv(1)
+        except OSError as exc:
+            return f"the X server at $DISPLAY={display!r} does not answer ({exc.strerror or exc})"
+    if first not in (b"\x00", b"\x01", b"\x02"):
+        return f"what listens at $DISPLAY={display!r} is not an X server"
+    return None
+
+
+def display_problem(timeout: float = DISPLAY_TIMEOUT) -> str | None:
+    """Why no window can be opened, or None if one can: on Linux an X server must answer at
+    ``$DISPLAY`` (the window is VTK's X window; Wayland sessions provide one through
+    XWayland). Elsewhere a display is assumed.
+
+    Parameters
+    ----------
+    timeout : float, default: DISPLAY_TIMEOUT
+
+    Returns
+    -------
+    str or None
+    """
+    if not sys.platform.startswith("linux"):
+        return None
+    display = os.environ.get("DISPLAY")
+    if not display:
+        return "$DISPLAY is not set"
+    return _x_server_answers(display, timeout)
 
 
 def has_display() -> bool:
-    """Whether a window can be opened: an X or Wayland display on Linux (elsewhere, assumed)."""
-    if sys.platform.startswith("linux"):
-        return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-    return True
+    """Whether a window can be opened (see :func:`display_problem`)."""
+    return display_problem() is None
 
 
 class Preview:
@@ -60,9 +121,10 @@ class Preview:
     def __init__(self, morphs: Sequence[KeyframeMorph], *, n_frames: int = 96,
                  fps: float = 24.0, camera: Camera | None = None,
                  style: RenderStyle | None = None, off_screen: bool = False):
-        if not off_screen and not has_display():
-            raise MorphError("morph view needs a display, and none was found ($DISPLAY is not "
-                             "set); write an animation with morph animate instead")
+        problem = None if off_screen else display_problem()
+        if problem is not None:
+            raise MorphError(f"morph view needs a display: {problem}; write an animation with "
+                             "morph animate instead")
         self.morphs = list(morphs)
         style = style or RenderStyle(size=(960, 540) if len(self.morphs) > 1 else (720, 540))
         if not style.labels:

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import EncoderError, InvalidInputError
-from ..output import AtomicFile, OutputFolder
+from ..output import AtomicFile, OutputFolder, check_signals
 
 __all__ = ["BackgroundWriter", "output_kind", "open_writer", "Writer", "GifWriter", "Mp4Writer",
            "PngWriter",
@@ -365,6 +365,7 @@ class BackgroundWriter:
         import queue
         import threading
 
+        check_signals()  # a stop whose exception was lost still stops the run
         if self.thread is None:
             self.writer.append(rgb)
             self.thread = threading.Thread(target=self._run, name="morph-writer", daemon=True)
