@@ -486,14 +486,14 @@ def test_texture_seams_are_kept(tmp_path):
 
 
 def test_requests_beyond_the_machine_fail_before_work(tmp_path, key_files, capsys, monkeypatch):
-    import morph.mesh.targets as targets
+    import morph.machine
 
     paths, _ = key_files
     assert main(["export", *map(str, paths), "-o", str(tmp_path / "a.glb"), "--duration",
                  "86400", "--fps", "240"]) == 2
     assert "more than 100000" in capsys.readouterr().err
-    monkeypatch.setattr(targets, "physical_memory", lambda: 10**4)
+    monkeypatch.setattr(morph.machine, "physical_memory", lambda: 10**4)  # a tiny machine
     assert main(["export", *map(str, paths), "-o", str(tmp_path / "a.glb")]) == 2
     err = capsys.readouterr().err
-    assert "more than this machine's memory" in err and len(err.splitlines()) == 1
+    assert "of this machine's 10.0 KB" in err and len(err.splitlines()) == 1
     assert not list(tmp_path.iterdir())

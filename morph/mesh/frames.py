@@ -54,10 +54,18 @@ def _check_dtype(dtype) -> np.dtype:
     return dtype
 
 
+def warn_input(messages) -> None:
+    """Warn (:class:`~morph.errors.InputWarning`) with each message that is not None."""
+    for text in messages:
+        if text is not None:
+            warnings.warn(InputWarning(text), stacklevel=3)
+
+
 def check_excursion(curve: PiecewiseBezier, measure, limit: float, what: str, hint: str, *,
-                    warn_at: float | None = None) -> None:
-    """Sample the curve densely; raise if ``measure`` of a sample exceeds ``limit``, and warn
-    (:class:`~morph.errors.InputWarning`) if it exceeds ``warn_at``.
+                    warn_at: float | None = None) -> str | None:
+    """Sample the curve densely; raise if ``measure`` of a sample exceeds ``limit``; return
+    the text of a warning if it exceeds ``warn_at`` (the caller warns once every check has
+    passed, so that an error is never preceded by a warning), else None.
 
     Very uneven keyframe times make cubic curves overshoot wildly (a size 10^7 times the
     keyframes'): this turns that into a clear error naming the interval, and a milder
@@ -76,9 +84,9 @@ def check_excursion(curve: PiecewiseBezier, measure, limit: float, what: str, hi
             f"(limit {limit:g}); space the times more evenly, add keyframes or use {hint}")
     if warn_at is not None and worst[i] > warn_at:
         times = ", ".join(f"{t:g}" for t in curve.times)
-        warnings.warn(InputWarning(
-            f"keyframe times {times}: {where} {what} reaches {worst[i]:.3g}; uneven times make "
-            f"the curve overshoot (space them more evenly or use {hint})"), stacklevel=3)
+        return (f"keyframe times {times}: {where} {what} reaches {worst[i]:.3g}; uneven times "
+                f"make the curve overshoot (space them more evenly or use {hint})")
+    return None
 
 
 class KeyframeMorph:

@@ -38,7 +38,7 @@ from ..manifolds import SO3, Euclidean, KendallShapes
 from ..types import ArrayLike, MeshLike, Weights
 from .basis_kernel import use_kernel
 from .deformation import DeformationField
-from .frames import KeyframeMorph, check_excursion
+from .frames import KeyframeMorph, check_excursion, warn_input
 from .pose_kernel import PoseTables, evaluate_pose
 from .segments import SegmentSpans
 
@@ -165,10 +165,12 @@ class MeshMorph(KeyframeMorph):
             self.deformation = DeformationField(
                 aligned * self.sizes[:, None, None], self.faces, self.curve_through,
                 closed=self.closed, labels=[p.name for p in self.source_paths] or None)
-        else:
+        self.excursion_warnings: list[str | None] = []
+        if space != "deformation":
             self._build_shape_curves()
         if self.pose == "interpolate":
             self._build_pose_curves()
+        warn_input(self.excursion_warnings)  # after every check passed: no warning, then error
 
     def _build_shape_curves(self) -> None:
         """The Kendall space's curves: the shape curve and its gauge reference (kept segment
@@ -188,11 +190,11 @@ class MeshMorph(KeyframeMorph):
         self.segments = SegmentSpans(shape, reference, self.weights)
         self.log_size_curve = self.curve_through(np.log(self.sizes)[:, None], Euclidean(1))
         lo, hi = np.log(self.sizes.min()), np.log(self.sizes.max())
-        check_excursion(
+        self.excursion_warnings.append(check_excursion(
             self.log_size_curve,
             lambda x: np.exp(np.maximum(x[:, 0] - hi, lo - x[:, 0])), MAX_EXCURSION,
             "the size (relative to the keyframes' range)", "method 'geodesic'",
-            warn_at=WARN_EXCURSION_SIZE)
+            warn_at=WARN_EXCURSION_SIZE))
 
     @cached_property
     def shape_curve(self) -> PiecewiseBezier:
@@ -211,13 +213,13 @@ class MeshMorph(KeyframeMorph):
         unit = float(self.sizes.max())
         box_lo, box_hi = self.centroids.min(axis=0) / unit, self.centroids.max(axis=0) / unit
         reach = float(np.linalg.norm(box_hi - box_lo)) + 1.0
-        check_excursion(
+        self.excursion_warnings.append(check_excursion(
             self.centroid_curve,
             lambda c: np.linalg.norm(np.maximum(c / unit - box_hi, 0)
                                      + np.maximum(box_lo - c / unit, 0), axis=1) / reach,
             MAX_EXCURSION,
             "the position (outside the keyframes' positions, relative to their extent)",
-            "method 'geodesic'", warn_at=WARN_EXCURSION_POSITION)
+            "method 'geodesic'", warn_at=WARN_EXCURSION_POSITION))
         try:
             self.orientation_curve = self.curve_through(self.orientations, SO3())
         except CutLocusError:
