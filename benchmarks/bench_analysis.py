@@ -11,7 +11,8 @@ import sys
 import time
 from pathlib import Path
 
-from morph import distance_matrix, frechet_mean, load_keyframes, tangent_pca, vertex_weights
+from morph import distance_matrix, frechet_mean, load_keyframes, tangent_pca
+from morph.geometry import vertex_weights
 
 ROOT = Path(__file__).resolve().parents[1]
 

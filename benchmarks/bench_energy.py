@@ -5,7 +5,8 @@
 
 from __future__ import annotations
 
-from morph import acceleration_energy, interpolate
+from morph import interpolate
+from morph.curves import acceleration_energy
 from morph.paper import paper_examples
 
 

@@ -16,7 +16,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from morph import MeshMorph, example_keyframes, export_animation
+from morph import MeshMorph, example_keyframes, export_morph
+from morph.export import export_animation
 from morph.render import RenderStyle, render_morph
 
 N_FRAMES = 120
@@ -56,7 +57,7 @@ def run(name: str, paths: list[Path]) -> None:
                 rows.append((label, _size(info.path), took, note))
             for fmt in ("ply", "obj"):
                 start = time.perf_counter()
-                m.export(tmp / fmt, ts=ts, fmt=fmt)
+                export_morph(m, tmp / fmt, ts=ts, fmt=fmt)
                 rows.append((f"{fmt} sequence", _size(tmp / fmt), time.perf_counter() - start,
                              ""))
             if space == "kendall":

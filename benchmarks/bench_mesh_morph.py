@@ -19,7 +19,7 @@ from _meshes import tube_keyframes
 from _timing import best_time
 
 from morph import MeshMorph, VertexBlend
-from morph.mesh import basis_kernel
+from morph.morphs import basis_kernel
 
 
 def frames_vs_linear_and_reference() -> None:

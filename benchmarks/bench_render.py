@@ -24,7 +24,7 @@ from _meshes import tube_keyframes  # noqa: E402
 
 from morph import MeshMorph  # noqa: E402
 from morph.cli import main  # noqa: E402
-from morph.mesh import write_mesh  # noqa: E402
+from morph.io import write_mesh
 
 N_FRAMES, SIZE = 120, (640, 480)
 

@@ -1,141 +1,45 @@
-"""morph: C1 piecewise-Bézier morphs of meshes in Kendall shape space.
+"""morph: C1 piecewise-Bézier morphs of meshes and landmarks in shape space.
 
-The layers, each importing only from those before it in this list:
-:mod:`morph.errors` and :mod:`morph.output` (shared by all) → :mod:`morph.manifolds`
-(exp/log/inner/dist/transport per space) → :mod:`morph.curves` (geodesic de Casteljau, C1
-composite curves) → :mod:`morph.mesh` (keyframe I/O, weights, the morphs) →
-:mod:`morph.analysis` (distances, means, modes) → :mod:`morph.render` (scene, writers) →
-:mod:`morph.cli`. :mod:`morph.paper` holds the 2014 paper's examples and figures.
+The top level holds what most scripts need: the morphs, the interpolation core, the manifolds,
+the loaders, the shape analysis, and rendering and export of a morph. Everything else is in its
+layer's namespace, each importing only from those before it in this list:
+
+:mod:`morph.errors` (every exception type) → :mod:`morph.manifolds` (exp/log/inner/dist per
+space) → :mod:`morph.curves` (geodesic de Casteljau, C1 composite curves) →
+:mod:`morph.geometry` (vertex weights, normals, edges) → :mod:`morph.io` (mesh, glTF and
+landmark files, the bundled examples) → :mod:`morph.morphs` (the morphs) →
+:mod:`morph.analysis` (distances, means, modes, Procrustes) → :mod:`morph.export` (glTF and USD
+animations) → :mod:`morph.render` (scenes, writers, plots) → :mod:`morph.cli`.
+:mod:`morph.paper` holds the 2014 paper's examples and figures.
+
+Examples
+--------
+>>> from morph import MeshMorph, example_keyframes
+>>> m = MeshMorph.from_files(example_keyframes("tube"))
+>>> m.frames(m.sample_times(5)).shape
+(5, 3074, 3)
 """
 
-from .analysis import (
-    ConvergenceWarning,
-    FrechetMean,
-    Procrustes,
-    Similarity,
-    TangentPCA,
-    align,
-    distance_matrix,
-    frechet_mean,
-    procrustes,
-    shape_distance,
-    tangent_pca,
-)
-from .curves import PiecewiseBezier, acceleration_energy, de_casteljau, interpolate
-from .errors import (
-    ConvergenceError,
-    CutLocusError,
-    EncoderError,
-    InvalidInputError,
-    KeyframeError,
-    MorphError,
-    NotOnManifoldError,
-    SingularShapeError,
-    UnsafeOutputError,
-)
-from .manifolds import SO3, Euclidean, KendallShapes, KeyframeSpan, Manifold, Sphere
-from .mesh import (
-    AnimationExport,
-    KeyframeMorph,
-    LandmarkMorph,
-    Landmarks,
-    MeshMorph,
-    MorphTargets,
-    VertexBlend,
-    example_keyframes,
-    example_landmarks,
-    export_animation,
-    load_keyframes,
-    load_landmarks,
-    load_shape_keys,
-    morph_between,
-    morph_targets,
-    vertex_weights,
-    write_landmarks_csv,
-    write_mesh,
-    write_sequence,
-    write_tps,
-)
-from .render import (
-    Camera,
-    RenderInfo,
-    RenderStyle,
-    plot_distances,
-    plot_mds,
-    plot_modes,
-    plot_pca,
-    plot_scree,
-    render_frames,
-    render_landmarks,
-    render_morph,
-    render_still,
-    save_figure,
-)
+from .analysis import align, distance_matrix, frechet_mean, procrustes, shape_distance, tangent_pca
+from .curves import PiecewiseBezier, interpolate
+from .export import export_morph
+from .io import example_keyframes, example_landmarks, load_keyframes, load_landmarks
+from .manifolds import SO3, SPD, Euclidean, KendallShapes, Power, Sphere
+from .morphs import KeyframeMorph, LandmarkMorph, MeshMorph, VertexBlend, morph_between
+from .render import render_morph
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "Manifold",
-    "Euclidean",
-    "Sphere",
-    "SO3",
-    "KendallShapes",
-    "KeyframeSpan",
-    "de_casteljau",
-    "interpolate",
-    "PiecewiseBezier",
-    "acceleration_energy",
-    "KeyframeMorph",
-    "MeshMorph",
-    "VertexBlend",
-    "morph_between",
-    "example_keyframes",
-    "example_landmarks",
-    "LandmarkMorph",
-    "load_keyframes",
-    "vertex_weights",
-    "write_mesh",
-    "write_sequence",
-    "export_animation",
-    "AnimationExport",
-    "morph_targets",
-    "MorphTargets",
-    "load_shape_keys",
-    "load_landmarks",
-    "Landmarks",
-    "write_tps",
-    "write_landmarks_csv",
-    "procrustes",
-    "Procrustes",
-    "shape_distance",
-    "distance_matrix",
-    "align",
-    "Similarity",
-    "frechet_mean",
-    "FrechetMean",
-    "tangent_pca",
-    "TangentPCA",
-    "ConvergenceWarning",
-    "MorphError",
-    "InvalidInputError",
-    "NotOnManifoldError",
-    "CutLocusError",
-    "SingularShapeError",
-    "KeyframeError",
-    "ConvergenceError",
-    "UnsafeOutputError",
-    "EncoderError",
-    "Camera",
-    "RenderStyle",
-    "RenderInfo",
-    "render_morph",
-    "render_landmarks",
-    "plot_distances",
-    "plot_mds",
-    "plot_pca",
-    "plot_scree",
-    "plot_modes",
-    "save_figure",
-    "render_frames",
-    "render_still",
+    # the morphs
+    "MeshMorph", "VertexBlend", "LandmarkMorph", "KeyframeMorph", "morph_between",
+    # the interpolation core and its manifolds
+    "interpolate", "PiecewiseBezier", "Euclidean", "Sphere", "SO3", "KendallShapes", "SPD",
+    "Power",
+    # inputs
+    "load_keyframes", "load_landmarks", "example_keyframes", "example_landmarks",
+    # shape analysis
+    "shape_distance", "distance_matrix", "align", "frechet_mean", "tangent_pca", "procrustes",
+    # outputs
+    "render_morph", "export_morph",
 ]

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from morph import SO3, Euclidean, KendallShapes, KeyframeSpan, Sphere
-from morph.manifolds import SPD, Power
+from morph import SO3, Euclidean, KendallShapes, Sphere
+from morph.manifolds import SPD, KeyframeSpan, Power
 
 
 def random_points(manifold, rng: np.random.Generator, n: int, spread: float = 1.0) -> np.ndarray:

@@ -14,8 +14,6 @@ POSES = Path(os.environ.get("MORPH_POSES", ROOT.parent / "shared" / "data" / "po
 POSE_SETS = ["cylinder", "cube", "cheburashka", "wolf", "cow"]
 BUNDLED_SETS = ["tube", "starfish"]
 
-os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
-
 
 def small_tube(n_around: int = 12, n_along: int = 14):
     """A capped tube along z (n_around * n_along + 2 vertices) and its faces."""

@@ -11,9 +11,6 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from morph import (
-    ConvergenceError,
-    ConvergenceWarning,
-    InvalidInputError,
     KendallShapes,
     align,
     distance_matrix,
@@ -21,8 +18,10 @@ from morph import (
     load_keyframes,
     shape_distance,
     tangent_pca,
-    vertex_weights,
 )
+from morph.analysis import ConvergenceWarning
+from morph.errors import ConvergenceError, InvalidInputError
+from morph.geometry import vertex_weights
 
 
 def _similar(x, seed):
@@ -83,7 +82,9 @@ def test_triangles_closed_forms():
         # ... so the distance is the smaller of the planar distances to b and to its mirror
         expected = min(_planar_triangle_distance(z1, z2), _planar_triangle_distance(z1, z2.conj()))
         assert abs(shape_distance(a3, b3) - expected) < 1e-10
-        assert shape_distance(a, b * [1, -1]) >= 0  # planar mirror: a different shape in 2-D
+        # planar mirror: a different shape in 2-D, at the closed form's distance to the conjugate
+        assert abs(shape_distance(a, b * [1, -1])
+                   - _planar_triangle_distance(z1, z2.conj())) < 1e-10
 
 
 def test_distance_matrix_matches_pairwise():
@@ -237,7 +238,8 @@ def test_analysis_takes_what_the_morph_takes_with_the_same_default_weights():
     """Paths, trimesh meshes and arrays; meshes default to area weights, as `morph info` does."""
     import trimesh
 
-    from morph import example_keyframes, load_keyframes, vertex_weights
+    from morph import example_keyframes, load_keyframes
+    from morph.geometry import vertex_weights
 
     paths = example_keyframes("starfish")
     vertices, faces = load_keyframes(paths)
@@ -253,3 +255,42 @@ def test_analysis_takes_what_the_morph_takes_with_the_same_default_weights():
     assert fm.converged and fm.mean.shape == vertices[0].shape
     with pytest.raises(InvalidInputError, match="needs meshes"):
         distance_matrix(vertices, weights="area")
+
+
+def test_consecutive_turns_match_scipy_rotations():
+    """The turn between consecutive shapes is the angle of the rotation applied (scipy's
+    Rotation as the oracle), whatever the shape's own orientation."""
+    from scipy.spatial.transform import Rotation
+
+    from morph.analysis import consecutive_turns
+
+    rng = np.random.default_rng(4)
+    x = rng.normal(size=(12, 3))
+    rots = Rotation.random(4, random_state=5)
+    shapes = [x]
+    for r in rots:
+        shapes.append(r.apply(shapes[-1]))
+    np.testing.assert_allclose(consecutive_turns(shapes), np.degrees(rots.magnitude()),
+                               atol=1e-9)
+
+
+def test_suggest_space_rules():
+    from morph.analysis import suggest_space
+    from morph.errors import InvalidInputError as Bad
+
+    far = np.array([[0, 0.3], [0.3, 0]])
+    assert suggest_space([0.0, 0.01], far)[0] == "deformation"
+    assert suggest_space([0.0, 0.3], far)[0] == "kendall"  # edges stretch: not articulated
+    assert suggest_space([0.0, 0.01], far / 100)[0] == "kendall"  # hardly any change
+    with pytest.raises(Bad):
+        suggest_space([0.0], far)
+
+
+def test_edge_length_spread_ignores_scale_and_sees_stretch():
+    from morph.geometry import edge_length_spread
+
+    v = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    f = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]])
+    stretched = v * [2.0, 1, 1]
+    out = edge_length_spread([v, 3 * v, stretched], f)
+    assert out[0] == 0 and abs(out[1]) < 1e-15 and out[2] > 0.1

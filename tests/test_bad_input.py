@@ -22,8 +22,9 @@ from conftest import bend, default_sigint, interrupt_when_ready, small_tube
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from morph import InvalidInputError, MeshMorph, MorphError, frechet_mean
+from morph import MeshMorph, export_morph, frechet_mean
 from morph.cli import main
+from morph.errors import InvalidInputError, MorphError
 from morph.output import MARKER, TMP_PREFIX
 
 EXE = str(Path(sys.executable).with_name("morph"))
@@ -209,15 +210,15 @@ def test_library_export_does_not_mix_sequences(tmp_path):
     keys = write_keyframes(tmp_path)
     m = MeshMorph.from_files(keys)
     out = tmp_path / "frames"
-    assert len(m.export(out, n_frames=5)) == 5
-    assert len(m.export(out, n_frames=2)) == 2
+    assert len(export_morph(m, out, n_frames=5)) == 5
+    assert len(export_morph(m, out, n_frames=2)) == 2
     assert sorted(p.name for p in out.glob("frame-*")) == ["frame-0000.ply", "frame-0001.ply"]
     with pytest.raises(MorphError, match="holding an input"):
-        m.export(tmp_path, n_frames=2)
+        export_morph(m, tmp_path, n_frames=2)
 
 
 def test_output_file_equal_to_an_input_is_an_error(tmp_path):
-    from morph.mesh import write_mesh
+    from morph.io.meshes import write_mesh
 
     keys = write_keyframes(tmp_path)
     before = snapshot(tmp_path)

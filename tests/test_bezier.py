@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 from _helpers import MANIFOLDS, random_points
 
-from morph import Euclidean, InvalidInputError, Sphere, de_casteljau
-from morph.curves import bernstein_gram
+from morph import Euclidean, Sphere
+from morph.curves import bernstein_gram, de_casteljau
+from morph.errors import InvalidInputError
 
 
 @pytest.mark.parametrize("degree", [0, 1, 2, 3, 5])

@@ -9,17 +9,10 @@ import pytest
 from conftest import ROOT, bend, bundled_paths, pose_paths, small_tube
 from scipy.spatial.transform import Rotation
 
-from morph import (
-    SO3,
-    Euclidean,
-    KeyframeError,
-    MeshMorph,
-    VertexBlend,
-    interpolate,
-    load_keyframes,
-)
+from morph import SO3, Euclidean, MeshMorph, VertexBlend, interpolate, load_keyframes
+from morph.errors import KeyframeError
 from morph.manifolds import SPD, Power
-from morph.mesh.deformation import face_frames, polar
+from morph.morphs.deformation import face_frames, polar
 
 sys.path.insert(0, str(ROOT / "meshes"))
 import generate  # noqa: E402

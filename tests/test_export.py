@@ -16,13 +16,14 @@ import pytest
 import trimesh
 from conftest import bend, small_tube
 
-from morph import MeshMorph, VertexBlend
+from morph import MeshMorph, VertexBlend, export_morph
 from morph.cli import main
 from morph.errors import KeyframeError, MorphError
-from morph.mesh import VertexNormals, load_keyframes
-from morph.mesh.export import export_animation
-from morph.mesh.gltf_reader import load_shape_keys, read_gltf
-from morph.mesh.targets import NORMAL_TOLERANCE, morph_targets
+from morph.export.animation import export_animation
+from morph.export.targets import NORMAL_TOLERANCE, morph_targets
+from morph.geometry.normals import VertexNormals
+from morph.io.gltf import load_shape_keys, read_gltf
+from morph.io.meshes import load_keyframes
 
 FPS = 24.0
 
@@ -381,21 +382,21 @@ def test_sequences_keep_uvs_and_normals(tmp_path, key_files):
     m = MeshMorph.from_files(paths)
     assert m.has_normals and m.texture.per_vertex is not None
     for fmt in ("ply", "obj"):
-        files = m.export(tmp_path / fmt, n_frames=3, fmt=fmt)
+        files = export_morph(m, tmp_path / fmt, n_frames=3, fmt=fmt)
         back = trimesh.load(files[1], process=False, maintain_order=True)
         np.testing.assert_allclose(back.visual.uv, uv, atol=1e-6)
         frame = m.frame(m.sample_times(3)[1])
         np.testing.assert_allclose(back.vertex_normals,
                                    VertexNormals(m.faces, m.n_vertices)(frame), atol=1e-5)
     plain, f = _keys(2)
-    files = MeshMorph(plain, f).export(tmp_path / "plain", n_frames=2)
+    files = export_morph(MeshMorph(plain, f), tmp_path / "plain", n_frames=2)
     assert b"nx" not in files[0].read_bytes()[:400]
 
 
 def test_animation_options_rejected_for_folders(tmp_path, key_files):
     paths, _ = key_files
     with pytest.raises(MorphError, match="options of animation files"):
-        MeshMorph.from_files(paths).export(tmp_path / "seq", n_frames=2, fps=10)
+        export_morph(MeshMorph.from_files(paths), tmp_path / "seq", n_frames=2, fps=10)
     with pytest.raises(MorphError, match="unknown animation format"):
         export_animation(MeshMorph.from_files(paths), tmp_path / "a.fbx")
     with pytest.raises(MorphError, match="`targets` must be one of"):
@@ -478,7 +479,7 @@ def test_texture_seams_are_kept(tmp_path):
     np.testing.assert_allclose(np.array(st.ComputeFlattened()).reshape(-1, 3, 2),
                                tex.uv[tex.faces], atol=1e-6)
     # OBJ sequence: vertices in order, coordinates per corner, read back the same
-    files = m.export(tmp_path / "seq", n_frames=2, fmt="obj")
+    files = export_morph(m, tmp_path / "seq", n_frames=2, fmt="obj")
     back = MeshMorph.from_files([files[0], files[1]])
     np.testing.assert_allclose(back.keyframes, frames[[0, -1]], atol=1e-8)
     np.testing.assert_allclose(back.texture.uv[back.texture.faces], tex.uv[tex.faces],

@@ -33,9 +33,9 @@ from morph.errors import (
     LandmarkFileError,
     ResourceError,
 )
+from morph.io.gltf import load_shape_keys, read_gltf
+from morph.io.landmarks import load_landmarks, write_tps
 from morph.machine import physical_memory
-from morph.mesh import load_landmarks, write_tps
-from morph.mesh.gltf_reader import load_shape_keys, read_gltf
 from morph.output import TMP_PREFIX
 
 EXE = str(Path(sys.executable).with_name("morph"))
@@ -225,7 +225,7 @@ def test_frame_targets_beyond_the_memory_are_refused_before_any_work(tmp_path, c
 
 
 def test_frame_targets_are_exact_and_their_normals_need_no_fit(tmp_path):
-    from morph.mesh.targets import morph_targets
+    from morph.export.targets import morph_targets
 
     m = MeshMorph.from_files(keyframes(tmp_path))
     ts = m.sample_times(30)

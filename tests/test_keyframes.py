@@ -5,8 +5,9 @@ import pytest
 import trimesh
 from conftest import bundled_paths, pose_paths, small_tube
 
-from morph import KeyframeError, MeshMorph, load_keyframes
-from morph.mesh import write_mesh
+from morph import MeshMorph, load_keyframes
+from morph.errors import KeyframeError
+from morph.io.meshes import write_mesh
 
 
 @pytest.fixture

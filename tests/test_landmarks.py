@@ -16,10 +16,9 @@ from morph import (
     load_landmarks,
     procrustes,
     tangent_pca,
-    write_landmarks_csv,
-    write_tps,
 )
 from morph.errors import InvalidInputError, LandmarkFileError
+from morph.io import write_landmarks_csv, write_tps
 
 TPS = """LM=4
 10 20
@@ -243,7 +242,7 @@ def _specimens(n=5, k=8, dim=2, seed=0):
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_landmark_morph_interpolates_and_is_c1(dim):
-    from morph.mesh import LandmarkMorph
+    from morph.morphs.landmark import LandmarkMorph
 
     xs = _specimens(dim=dim)
     m = LandmarkMorph(xs)
@@ -265,7 +264,7 @@ def test_3d_landmark_morph_equals_the_mesh_morph_of_the_points():
     """An independent oracle: MeshMorph (full arrays, its own gauge and pose) of the same points
     with uniform weights gives the same shapes along the curve."""
     from morph import MeshMorph
-    from morph.mesh import LandmarkMorph
+    from morph.morphs.landmark import LandmarkMorph
 
     xs = _specimens(dim=3, k=10)
     faces = np.array([[0, i, i + 1] for i in range(1, 9)])  # a fan over every point
@@ -280,7 +279,7 @@ def test_3d_landmark_morph_equals_the_mesh_morph_of_the_points():
 def test_2d_shapes_keep_their_handedness():
     """In 2-D a reflection is not a rotation: a configuration and its mirror image are far apart
     in 2-D Kendall space (they would be equal in 3-D)."""
-    from morph.mesh import LandmarkMorph
+    from morph.morphs.landmark import LandmarkMorph
 
     x = _specimens(n=1, k=5)[0]
     mirror = x * [-1, 1]
@@ -363,7 +362,7 @@ def test_plots_are_written_and_not_blank(tmp_path, kind):
 
 def test_plot_vector_formats_mesh_modes_and_errors(tmp_path, capsys):
     from morph.cli import main
-    from morph.mesh import example_keyframes
+    from morph.io.examples import example_keyframes
 
     limb = [str(p) for p in example_keyframes("limb")]
     for suffix in (".svg", ".pdf"):
@@ -394,7 +393,8 @@ def test_bundled_fish_morph_exports_and_reads_back(tmp_path, capsys):
     configurations written as TPS and CSV read back as the same frames."""
     from morph import example_landmarks
     from morph.cli import main
-    from morph.mesh import LandmarkMorph, load_links
+    from morph.io.landmarks import load_links
+    from morph.morphs.landmark import LandmarkMorph
 
     tps, links = example_landmarks("fish")
     lm = load_landmarks(tps)

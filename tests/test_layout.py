@@ -11,11 +11,11 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "morph"
-#: Each layer may import from its own and the earlier ones only.
-LAYERS = ["errors", "types", "output", "manifolds", "curves", "mesh", "analysis", "render",
-          "paper", "cli"]
-SUBPACKAGES = ["morph", "morph.manifolds", "morph.curves", "morph.mesh", "morph.analysis",
-               "morph.render", "morph.paper"]
+#: Each layer may import from its own and the earlier ones only (one folder or module each).
+LAYERS = ["errors", "types", "machine", "output", "manifolds", "curves", "geometry", "io",
+          "morphs", "analysis", "export", "render", "paper", "cli"]
+SUBPACKAGES = ["morph", "morph.manifolds", "morph.curves", "morph.geometry", "morph.io",
+               "morph.morphs", "morph.analysis", "morph.export", "morph.render", "morph.paper"]
 
 
 def modules():
@@ -46,6 +46,43 @@ def imports(module: str, path: Path):
         elif isinstance(node, ast.Import):
             for a in node.names:
                 yield a.name, []
+
+
+def test_every_module_is_in_a_layer():
+    orphans = [m for m, _ in modules() if m != "morph" and layer(m) is None]
+    assert not orphans, f"modules in no layer: {orphans}"
+
+
+def test_no_import_cycles():
+    """Imports anywhere in a file (lazy ones in functions included) form no cycle."""
+    names = {m for m, _ in modules()}
+    graph = {}
+    for module, path in modules():
+        deps = set()
+        for target, imported in imports(module, path):
+            for t in [target] + [f"{target}.{n}" for n in imported]:
+                if t in names and t != module:
+                    deps.add(t)
+        # a package's modules are reached through it, not a dependency on it
+        graph[module] = {d for d in deps if not module.startswith(d + ".")}
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(m: str) -> None:
+        state[m] = 1
+        stack.append(m)
+        for d in sorted(graph[m]):
+            if state.get(d) == 1:
+                cycle = stack[stack.index(d):] + [d]
+                pytest.fail(f"import cycle: {' -> '.join(cycle)}")
+            if d not in state:
+                visit(d)
+        stack.pop()
+        state[m] = 2
+
+    for m in sorted(graph):
+        if m not in state:
+            visit(m)
 
 
 @pytest.mark.parametrize(("module", "path"), list(modules()), ids=[m for m, _ in modules()])
@@ -109,3 +146,17 @@ def test_numpydoc_sections(package):
                     "Parameters\n---" in doc or "Attributes\n---" in doc):
                 missing.append(name)
     assert not missing, f"{package}: no Parameters/Attributes section for {missing}"
+
+
+def test_importing_morph_leaves_the_environment_alone():
+    """VTK's window class is chosen only while morph makes a plotter, never at import."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("import os; import morph, morph.render, morph.cli; "
+            "print('VTK_DEFAULT_OPENGL_WINDOW' in os.environ)")
+    env = {k: v for k, v in os.environ.items() if k != "VTK_DEFAULT_OPENGL_WINDOW"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                         check=True).stdout
+    assert out.strip() == "False"

@@ -7,15 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from morph import (
-    SO3,
-    CutLocusError,
-    InvalidInputError,
-    KendallShapes,
-    NotOnManifoldError,
-    SingularShapeError,
-    Sphere,
-)
+from morph import SO3, KendallShapes, Sphere
+from morph.errors import CutLocusError, InvalidInputError, NotOnManifoldError, SingularShapeError
 
 SPACES = list(MANIFOLDS.values())
 IDS = list(MANIFOLDS)

@@ -5,15 +5,9 @@ import pytest
 from conftest import BUNDLED_SETS, bundled_paths, pose_paths, small_tube
 from scipy.spatial.transform import Rotation
 
-from morph import (
-    InvalidInputError,
-    KendallShapes,
-    KeyframeError,
-    MeshMorph,
-    VertexBlend,
-    morph_between,
-)
-from morph.mesh import load_keyframes
+from morph import KendallShapes, MeshMorph, VertexBlend, export_morph, morph_between
+from morph.errors import InvalidInputError, KeyframeError
+from morph.io import load_keyframes
 
 SHAPE_METHODS = ["optimal", "alpha", "geodesic"]
 ALL_METHODS = SHAPE_METHODS + ["linear", "vertex-spline"]
@@ -85,7 +79,7 @@ def test_frame_paths_agree(generated, monkeypatch, closed):
     """The three ways to multiply out frames agree with each other and with the full-array
     oracle, in float64 and float32, for sorted and shuffled times: each segment's expanded
     basis (one GEMM), its compact basis (one product per frame), and the compiled kernel."""
-    from morph.mesh import basis_kernel, segments
+    from morph.morphs import basis_kernel, segments
 
     m = MeshMorph(*generated, closed=closed)
     ts = np.linspace(m.times[0], m.times[-1], 61)
@@ -121,8 +115,8 @@ def test_compiled_coefficients_equal_numpy(keyframe_set, method, closed, monkeyp
     and geodesic segments), at shuffled times including the knots; and a large call gives
     the oracle's frames through them."""
     from morph.curves import segment_index
-    from morph.mesh import basis_kernel
-    from morph.mesh.coefficient_kernel import shape_coefficients
+    from morph.morphs import basis_kernel
+    from morph.morphs.coefficient_kernel import shape_coefficients
 
     keys, faces = keyframe_set
     m = MeshMorph(keys, faces, method=method, closed=closed)
@@ -146,7 +140,7 @@ def test_compiled_pose_equals_numpy(generated, method, closed):
     """The compiled pose (Bernstein sums of the log-size and centroid, slerp de Casteljau of
     the orientation) equals the numpy closed forms to rounding, knots included."""
     from morph.curves import segment_index
-    from morph.mesh.pose_kernel import evaluate_pose
+    from morph.morphs.pose_kernel import evaluate_pose
 
     m = MeshMorph(*generated, method=method, closed=closed)
     rng = np.random.default_rng(6)
@@ -161,7 +155,7 @@ def test_compiled_polar_factor_and_its_limits():
     """The compiled Newton polar factor equals the SVD's U V^T on random matrices of SO(3)'s
     side; it declines (so numpy's SVD decides) reflections, rank-deficient and zero ones."""
     from morph.manifolds import kabsch_from_cross
-    from morph.mesh import coefficient_kernel
+    from morph.morphs import coefficient_kernel
 
     coefficient_kernel._kernel()  # compiles the helpers in place
     rng = np.random.default_rng(2)
@@ -178,7 +172,7 @@ def test_compiled_polar_factor_and_its_limits():
 def test_cut_locus_falls_back_to_numpy(generated, monkeypatch):
     """Where the compiled coefficients decline a frame, the call is done by numpy: the same
     frames (and numpy's errors where there are any)."""
-    from morph.mesh import basis_kernel, segments
+    from morph.morphs import basis_kernel, segments
 
     m = MeshMorph(*generated)
     ts = np.linspace(m.times[0], m.times[-1], 17)
@@ -191,7 +185,7 @@ def test_cut_locus_falls_back_to_numpy(generated, monkeypatch):
 def test_kernel_threads_split_frames(monkeypatch):
     """basis_products on several threads writes every frame as one thread does, and equals
     the products done by numpy (random bases, their last row ones, segments and coefficients)."""
-    from morph.mesh import basis_kernel
+    from morph.morphs import basis_kernel
 
     rng = np.random.default_rng(0)
     bases = rng.standard_normal((3, basis_kernel.ROWS, 501))
@@ -380,7 +374,7 @@ def test_export_writes_readable_sequence(tmp_path, generated):
     keys, faces = generated
     m = MeshMorph(keys, faces)
     for fmt in ("ply", "obj"):
-        paths = m.export(tmp_path / fmt, n_frames=7, fmt=fmt)
+        paths = export_morph(m, tmp_path / fmt, n_frames=7, fmt=fmt)
         assert len(paths) == 7 and all(p.suffix == f".{fmt}" for p in paths)
         verts, f = load_keyframes(paths)
         np.testing.assert_array_equal(f, faces)

@@ -194,7 +194,7 @@ def test_modes_grid_still_and_info_turn_warning(tmp_path, capsys):
     assert not (tmp_path / "n.gif").exists()
     import trimesh
 
-    from morph.mesh import load_mesh
+    from morph.io import load_mesh
 
     v, f = load_mesh(keys[0])
     turned = Rotation.from_rotvec([0, np.radians(165), 0]).apply(v - v.mean(0))

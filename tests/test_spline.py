@@ -5,13 +5,9 @@ import pytest
 from _helpers import MANIFOLDS, random_points, relative_jump
 from scipy.interpolate import CubicSpline
 
-from morph import (
-    Euclidean,
-    InvalidInputError,
-    NotOnManifoldError,
-    acceleration_energy,
-    interpolate,
-)
+from morph import Euclidean, interpolate
+from morph.curves import acceleration_energy
+from morph.errors import InvalidInputError, NotOnManifoldError
 
 CURVED = ["R2", "S2", "SO3", "Kendall2D", "Kendall3D", "Kendall3Dw"]
 TIMES = {

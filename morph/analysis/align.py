@@ -7,10 +7,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..types import ArrayLike, MeshLike, Weights
-from .inputs import as_shapes, shape_space
+from ..io.inputs import as_shapes, shape_space
+from ..types import ArrayLike, MeshLike, Shapes, Weights
 
-__all__ = ["align", "Similarity"]
+__all__ = ["align", "Similarity", "consecutive_turns"]
 
 
 @dataclass(frozen=True)
@@ -53,7 +53,7 @@ def align(a: MeshLike, b: MeshLike, *, weights: Weights = None,
     a, b : path, mesh or array_like, shape (k, m)
         The configuration to move and the one to move it onto.
     weights : "area", "uniform", array_like or None, default: None
-        See :mod:`morph.analysis.inputs`.
+        See :mod:`morph.io.inputs`.
     scale : bool, default: True
         Also fit the scale (else rotation and translation only).
 
@@ -76,3 +76,37 @@ def align(a: MeshLike, b: MeshLike, *, weights: Weights = None,
     c = float(s.sum() / norm2) if scale else 1.0
     t = Similarity(r, c, cb - c * ca @ r)
     return t.apply(x), t
+
+
+def consecutive_turns(shapes: Shapes, *, weights: Weights = None) -> np.ndarray:
+    """The angle of the rotation that best turns each shape onto the next (weighted Kabsch of
+    their pre-shapes, rotations only), in degrees.
+
+    Parameters
+    ----------
+    shapes : sequence of paths, meshes or (k, m) arrays, m = 2 or 3
+    weights : "area", "uniform", array_like or None, default: None
+        See :mod:`morph.io.inputs`.
+
+    Returns
+    -------
+    ndarray, shape (n - 1,)
+        In [0, 180].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.array([[0., 0], [1, 0], [0, 2]])
+    >>> turn = np.array([[0., -1], [1, 0]])  # a quarter turn
+    >>> consecutive_turns([x, x @ turn]).round(6)
+    array([90.])
+    """
+    from scipy.spatial.transform import Rotation
+
+    xs, w = as_shapes(shapes, weights)
+    space = shape_space(xs, w)
+    z = space.project(xs)
+    r, _ = space.kabsch(z[:-1], z[1:])
+    if r.shape[-1] == 2:
+        return np.degrees(np.abs(np.arctan2(r[:, 0, 1], r[:, 0, 0])))
+    return np.degrees(Rotation.from_matrix(r).magnitude())

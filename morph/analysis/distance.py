@@ -12,11 +12,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..io.inputs import as_shapes, shape_space
 from ..machine import check_memory
 from ..manifolds import KendallShapes, kabsch_from_cross
 from ..types import MeshLike, Shapes, Weights
 from .cluster import check_client
-from .inputs import as_shapes, shape_space
 
 __all__ = ["shape_distance", "distance_matrix", "distance_matrix_bytes", "pair_distances",
            "block_pairs",
@@ -69,7 +69,7 @@ def shape_distance(a: MeshLike, b: MeshLike, *, weights: Weights = None,
     ----------
     a, b : path, mesh or array_like, shape (k, m)
     weights : "area", "uniform", array_like or None, default: None
-        See :mod:`morph.analysis.inputs`.
+        See :mod:`morph.io.inputs`.
     kind : {"riemannian", "partial", "full"}, default: "riemannian"
 
     Returns
@@ -98,7 +98,7 @@ def distance_matrix(shapes: Shapes, *, weights: Weights = None,
     ----------
     shapes : sequence of paths, meshes or (k, m) arrays
     weights : "area", "uniform", array_like or None, default: None
-        See :mod:`morph.analysis.inputs`.
+        See :mod:`morph.io.inputs`.
     kind : {"riemannian", "partial", "full"}, default: "riemannian"
     client : distributed.Client, optional
     block : int, default: 512

@@ -19,10 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConvergenceError, InvalidInputError
+from ..io.inputs import as_shapes, shape_space
 from ..manifolds import KendallShapes
 from ..types import Shapes, Weights
 from .cluster import block_sum, check_client
-from .inputs import as_shapes, shape_space
 
 __all__ = ["frechet_mean", "FrechetMean", "ConvergenceWarning", "aligned_sum", "log_sum",
            "squared_distance_sum"]
@@ -69,7 +69,7 @@ def frechet_mean(shapes: Shapes, *, weights: Weights = None, tol: float = 1e-10,
     ----------
     shapes : sequence of paths, meshes or (k, m) arrays
     weights : "area", "uniform", array_like or None, default: None
-        See :mod:`morph.analysis.inputs`.
+        See :mod:`morph.io.inputs`.
     tol : float, default: 1e-10
         Stop when the norm of the mean Log is below this.
     max_iter : int, default: 200

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..io.inputs import as_shapes, shape_space
 from ..manifolds import KendallShapes
 from ..types import Shapes, Weights
-from .inputs import as_shapes, shape_space
 from .mean import FrechetMean, frechet_mean
 
 __all__ = ["tangent_pca", "TangentPCA", "NO_VARIATION"]
@@ -95,7 +95,7 @@ def tangent_pca(shapes: Shapes, n_components: int | None = None, *, weights: Wei
     n_components : int, optional
         Default: the rank of the Logs (at most n - 1 modes carry variance for n shapes).
     weights : "area", "uniform", array_like or None, default: None
-        See :mod:`morph.analysis.inputs`.
+        See :mod:`morph.io.inputs`.
     mean : FrechetMean, optional
         A mean already computed, else :func:`frechet_mean` of the shapes.
 

@@ -35,8 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..io.inputs import as_shapes, shape_space
 from ..types import Shapes, Weights
-from .inputs import as_shapes, shape_space
 from .mean import ConvergenceWarning
 
 __all__ = ["procrustes", "Procrustes", "SCALINGS"]
@@ -88,7 +88,7 @@ def procrustes(shapes: Shapes, *, scaling: str = "partial", weights: Weights = N
     shapes : sequence of paths, meshes, landmark files or (k, d) arrays
     scaling : {"partial", "full"}, default: "partial"
     weights : "area", "uniform", array_like or None, default: None
-        See :mod:`morph.analysis.inputs` (landmarks: uniform).
+        See :mod:`morph.io.inputs` (landmarks: uniform).
     tol : float, default: 1e-12
         Stop when the consensus moves by less than this (unit size).
     max_iter : int, default: 200

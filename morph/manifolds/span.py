@@ -67,7 +67,7 @@ class KeyframeSpan(KendallShapes):
     def from_gram(cls, gram: np.ndarray, ambient_dim: int = 3) -> KeyframeSpan:
         """The span given only its Gram matrix P^T M P, shape (..., mK, mK): no vertices (so no
         :meth:`vertices`), and leading axes give a *batch* of spans, one per batch item of the
-        points (a curve segment each, as in :mod:`morph.mesh.segments`)."""
+        points (a curve segment each, as in :mod:`morph.morphs.segments`)."""
         self = cls.__new__(cls)
         self.gram = np.asarray(gram, dtype=float)
         self.keyframe_matrix = None

@@ -17,14 +17,13 @@ from .scene import (
     UP_AXES,
     Camera,
     RenderInfo,
-    RenderStyle,
-    check_color,
     frame_bounds,
     render_frames,
     render_landmarks,
     render_morph,
     render_still,
 )
+from .style import RenderStyle, check_color
 from .writers import GifWriter, Mp4Writer, PngWriter, open_writer, output_kind
 
 __all__ = ["UP_AXES", "Camera", "RenderStyle", "RenderInfo", "render_frames", "render_morph",

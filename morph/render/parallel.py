@@ -33,6 +33,8 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..machine import available_cores
+from .framing import Camera
+from .style import RenderStyle
 
 __all__ = ["SceneSpec", "render_parallel", "render_chunk", "available_cores", "CHUNK",
            "connect_scheduler"]
@@ -66,8 +68,8 @@ class SceneSpec:
     n_vertices: int
     panels: int
     bounds: np.ndarray
-    camera: object
-    style: object
+    camera: Camera
+    style: RenderStyle
     mesa_threads: int = 1
 
 

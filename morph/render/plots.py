@@ -66,7 +66,7 @@ def plot_distances(shapes: Shapes | None = None, *, distances: np.ndarray | None
         Or give ``distances`` (n, n) directly.
     distances : ndarray, optional
     labels : sequence of str, optional
-    weights : see :mod:`morph.analysis.inputs`
+    weights : see :mod:`morph.io.inputs`
 
     Returns
     -------
@@ -167,7 +167,7 @@ def plot_pca(shapes: Shapes, *, components: tuple[int, int] = (1, 2),
     shapes : shapes
     components : (int, int), default: (1, 2)
     labels : sequence of str, optional
-    weights : see :mod:`morph.analysis.inputs`
+    weights : see :mod:`morph.io.inputs`
     curve : ndarray, shape (F, k, d), optional
 
     Returns
@@ -207,7 +207,7 @@ def plot_scree(shapes: Shapes, *, weights: Weights = None):
     Parameters
     ----------
     shapes : shapes
-    weights : see :mod:`morph.analysis.inputs`
+    weights : see :mod:`morph.io.inputs`
 
     Returns
     -------
@@ -244,7 +244,7 @@ def plot_modes(shapes: Shapes, *, n_modes: int = 3, sigmas: Sequence[float] = (-
     n_modes : int, default: 3
         At most the number of components that carry variance (n - 1 for n shapes).
     sigmas : sequence of float, default: (-2, -1, 0, 1, 2)
-    weights : see :mod:`morph.analysis.inputs`
+    weights : see :mod:`morph.io.inputs`
     faces : ndarray, shape (M, 3), optional
     links : ndarray, shape (L, 2), optional
     size : (int, int), default: (240, 200)
@@ -298,7 +298,7 @@ def _draw_points(axes, grid: np.ndarray, links) -> None:
 def _draw_meshes(axes, grid: np.ndarray, faces: np.ndarray, size: tuple[int, int]) -> None:
     from .framing import Camera, fit_view
     from .plotter import Scene
-    from .scene import RenderStyle
+    from .style import RenderStyle
 
     flat = grid.reshape(-1, *grid.shape[2:])
     camera, bounds = fit_view(flat, Camera(), size[0] / size[1], np.unique(faces))

@@ -2,21 +2,21 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..mesh import VertexNormals
+from ..geometry.normals import VertexNormals
 from .antialias import smooth_edges
 from .framing import UP_AXES
 
 if TYPE_CHECKING:
-    from .scene import Camera, RenderStyle
-
-# Without a display VTK would first try X and warn; go straight to EGL (Mesa, on the CPU).
-os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+    from .framing import Camera
+    from .style import RenderStyle
 
 __all__ = ["Scene", "label_color"]
 
@@ -41,6 +41,22 @@ def label_color(background: str) -> str:
     return "black" if float(linear @ [0.2126, 0.7152, 0.0722]) > 0.18 else "white"
 
 
+@contextlib.contextmanager
+def _window_kind(off_screen: bool):
+    """VTK's render window class while a plotter is made: EGL (Mesa on the CPU, no display
+    needed; VTK would first try X and warn) offscreen, X for a window on Linux. Only while the
+    window is made, and never over the user's own ``VTK_DEFAULT_OPENGL_WINDOW``."""
+    key = "VTK_DEFAULT_OPENGL_WINDOW"
+    if key in os.environ or not sys.platform.startswith("linux"):
+        yield
+        return
+    os.environ[key] = "vtkEGLRenderWindow" if off_screen else "vtkXOpenGLRenderWindow"
+    try:
+        yield
+    finally:
+        os.environ.pop(key, None)
+
+
 class Scene:
     """A pyvista plotter with one mesh per panel, a fixed camera, updated frame by frame."""
 
@@ -48,8 +64,9 @@ class Scene:
                  camera: Camera, style: RenderStyle, *, off_screen: bool = True):
         import pyvista as pv
         w, h = style.size
-        self.plotter = pv.Plotter(off_screen=off_screen, shape=(1, panels), window_size=(w, h),
-                                  border=False)
+        with _window_kind(off_screen):
+            self.plotter = pv.Plotter(off_screen=off_screen, shape=(1, panels),
+                                      window_size=(w, h), border=False)
         # No multisampling: on software GL it more than doubles the cost of a frame; the
         # edges are softened after the fact instead (morph.render.antialias).
         self.plotter.ren_win.SetMultiSamples(0)

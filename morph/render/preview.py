@@ -20,10 +20,11 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..errors import MorphError
-from ..mesh import KeyframeMorph
+from ..morphs.base import KeyframeMorph
 from .framing import Camera, fit_view
 from .plotter import Scene
-from .scene import RenderStyle, morph_label
+from .scene import morph_label
+from .style import RenderStyle
 
 __all__ = ["Preview", "has_display", "display_problem"]
 
@@ -135,9 +136,6 @@ class Preview:
         w, h = style.size
         camera, bounds = fit_view((x for m in self.morphs for x in m.iter_frames(self.times)),
                                   camera or Camera(), w / len(self.morphs) / h, used)
-        if not off_screen and sys.platform.startswith("linux"):
-            # A window on the display (the offscreen renders use EGL).
-            os.environ["VTK_DEFAULT_OPENGL_WINDOW"] = "vtkXOpenGLRenderWindow"
         self.scene = Scene(self.morphs[0].faces, self.morphs[0].n_vertices, len(self.morphs),
                            bounds, camera, style, off_screen=off_screen)
         self.off_screen = off_screen

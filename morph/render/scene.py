@@ -14,96 +14,29 @@ import math
 import os
 import sys
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..mesh import BLENDS, KeyframeMorph, LandmarkMorph
+from ..morphs.base import KeyframeMorph
+from ..morphs.blend import BLENDS
+from ..morphs.landmark import LandmarkMorph
 from ..output import AtomicFile
 from .framing import UP_AXES, Camera, fit_view, support_values
 from .parallel import SceneSpec, available_cores, render_parallel
 from .plotter import Scene, label_color
+from .style import RenderStyle
 from .writers import BackgroundWriter, Mp4Writer, open_writer, output_kind
 
-__all__ = ["UP_AXES", "Camera", "RenderStyle", "RenderInfo", "render_frames", "render_morph",
-           "render_still", "frame_bounds", "check_color", "check_jobs", "render_landmarks"]
+__all__ = ["UP_AXES", "Camera", "RenderInfo", "render_frames", "render_morph",
+           "render_still", "frame_bounds", "check_jobs", "render_landmarks"]
 
 #: Frames of one render kept in memory so that they are evaluated once (bounds pass and
 #: render); beyond this they are evaluated twice, streamed.
 FRAME_CACHE_BYTES = 256 * 2**20
 
-
-
-@dataclass(frozen=True)
-class RenderStyle:
-    """Look of the rendered mesh: window size, colours, shading.
-
-    Parameters
-    ----------
-    size : (int, int), default: (640, 480)
-        Width and height in pixels, each in 16..8192.
-    background, color : colour, default: "white", "#d8a47f"
-        Names or hex codes that pyvista understands.
-    smooth : bool, default: True
-        Smooth (Gouraud) shading.
-    edges : bool, default: False
-    labels : sequence of str, default: ()
-        One title per panel.
-    antialias : bool, default: True
-        Soften the silhouettes (:func:`~morph.render.antialias.smooth_edges`).
-    floor : bool, default: False
-        A floor under the frames' lowest point along the camera's up axis.
-    show_time : bool, default: False
-        Write each frame's time and number in its lower left corner.
-    """
-
-    size: tuple[int, int] = (640, 480)
-    background: str = "white"
-    color: str = "#d8a47f"
-    smooth: bool = True
-    edges: bool = False
-    labels: Sequence[str] = field(default_factory=tuple)
-    antialias: bool = True
-    floor: bool = False
-    show_time: bool = False
-
-    def __post_init__(self):
-        try:
-            w, h = (int(v) for v in self.size)
-            ok = tuple(self.size) == (w, h)
-        except (TypeError, ValueError):
-            ok = False
-        if not ok or not (MIN_SIZE <= w <= MAX_SIZE and MIN_SIZE <= h <= MAX_SIZE):
-            raise InvalidInputError(
-                f"RenderStyle: `size` must be (width, height) with each in {MIN_SIZE}..{MAX_SIZE},"
-                f" got {self.size!r}")
-        for name in ("background", "color"):
-            check_color(getattr(self, name), name)
-
-
-#: Frame sizes accepted (VTK aborts the process on huge offscreen windows).
-MIN_SIZE, MAX_SIZE = 16, 8192
-
-
-def check_color(value: object, name: str = "color") -> None:
-    """Raise :class:`InvalidInputError` unless pyvista understands the colour.
-
-    Parameters
-    ----------
-    value : str or sequence
-    name : str, default: "color"
-        The argument's name, for the message.
-    """
-    import pyvista as pv
-
-    try:
-        pv.Color(value)
-    except Exception:  # noqa: BLE001 - pyvista raises ValueError or TypeError
-        raise InvalidInputError(
-            f"`{name}`: {value!r} is not a colour (use a name such as 'white' or a hex code "
-            "such as '#d8a47f')") from None
 
 
 # -- progress -----------------------------------------------------------------------------------
@@ -422,7 +355,7 @@ def render_landmarks(
     jobs: int = 1,
     scheduler: str | None = None,
 ) -> RenderInfo:
-    """Render a :class:`~morph.mesh.landmark_morph.LandmarkMorph` as points (and ``links``,
+    """Render a :class:`~morph.morphs.landmark.LandmarkMorph` as points (and ``links``,
     pairs of landmark indices from 0, as lines), beside a ``compare`` morph if given. 2-D
     configurations lie in the z = 0 plane and are seen from +z unless ``camera`` says otherwise.
 

@@ -18,11 +18,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import EncoderError, InvalidInputError
+from ..geometry.normals import VertexNormals
 from ..output import AtomicFile
-from .normals import VertexNormals
 
 if TYPE_CHECKING:
-    from .io import TextureCoordinates
+    from ..geometry.texture import TextureCoordinates
 
 __all__ = ["write_usd", "USD_SUFFIXES"]
 

@@ -1,7 +1,8 @@
 """The pose of Kendall frames (size, orientation, centroid) compiled (numba), for the calls
-that also multiply out through :mod:`morph.mesh.basis_kernel`.
+that also multiply out through :mod:`morph.morphs.basis_kernel`.
 
-The same curves as :meth:`MeshMorph.pose_at <morph.mesh.morph.MeshMorph.pose_at>`'s closed forms
+The same curves as
+:meth:`MeshMorph.pose_at <morph.morphs.mesh_morph.MeshMorph.pose_at>`'s closed forms
 (:mod:`morph.curves.evaluators`): the log-size and the centroid as Bernstein sums of their
 (degree-raised) control points, the orientation by slerp de Casteljau on its control
 quaternions (consecutive ones on one hemisphere), each slerp

@@ -9,12 +9,11 @@ and every weighted product the algorithm needs is a block of the segment's Gram 
 G = [B_c^T M B_e]. So each segment is evaluated as a :class:`~morph.manifolds.KeyframeSpan` over
 its own control points: coefficient arrays of at most 12 × 3 and a 12 × 12 Gram, whatever the
 numbers of keyframes and vertices, and the frames of all segments go through one vectorised de
-Casteljau (one Gram per frame). The gauge fix of :mod:`morph.mesh.morph` (turning each point onto
-the reference curve) needs only the cross products with the reference segment's control points,
-H = [B_c^T M R_e], also 12 × 12. A frame's vertices are the segment's (N × 13) basis (control
-points and a column of ones) times its coefficients and offset. Large calls do both parts in
-compiled code (:mod:`morph.mesh.coefficient_kernel`, :mod:`morph.mesh.basis_kernel`), smaller
-ones in numpy.
+Casteljau (one Gram per frame). The gauge fix of :mod:`morph.morphs.mesh_morph` (turning each point
+onto the reference curve) needs only the cross products with the reference segment's control points,
+H = [B_c^T M R_e], also 12 × 12. A frame's vertices are the segment's (N × 13) basis (control points
+and a column of ones) times its coefficients and offset. Large calls do both parts in compiled code
+(:mod:`morph.morphs.coefficient_kernel`, :mod:`morph.morphs.basis_kernel`), smaller ones in numpy.
 
 This is what makes the cost of a frame independent of the number of keyframes K (a span of all
 keyframes costs O(K) per vertex and O(K^2) per step).
@@ -128,7 +127,7 @@ class SegmentSpans:
         ``bases[idx[f], :12].T @ Z[f]`` (rows past 3 (d + 1) are zero in both).
 
         Calls that multiply out through the compiled kernel compute these compiled too
-        (:mod:`morph.mesh.coefficient_kernel`, the same arithmetic), unless a de Casteljau
+        (:mod:`morph.morphs.coefficient_kernel`, the same arithmetic), unless a de Casteljau
         alignment is not unique: numpy then raises the error that names it.
         """
         if use_kernel(self.n_vertices, len(s)):
@@ -164,8 +163,8 @@ class SegmentSpans:
 
         b : (F, 12, 3) coefficients (zero below a segment's rows), offset : (F, 3).
 
-        Large calls (:func:`~morph.mesh.basis_kernel.use_kernel`) go through the compiled
-        kernel of :mod:`morph.mesh.basis_kernel`, all frames at once. Smaller ones through
+        Large calls (:func:`~morph.morphs.basis_kernel.use_kernel`) go through the compiled
+        kernel of :mod:`morph.morphs.basis_kernel`, all frames at once. Smaller ones through
         numpy: the frames of one segment from one GEMM with its Kronecker-expanded basis (small
         meshes, cached), else one small product per frame.
         """

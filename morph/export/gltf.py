@@ -2,7 +2,7 @@
 
 Written (:func:`write_gltf`): one mesh whose primitive has the base mesh (POSITION with min/max,
 NORMAL, TEXCOORD_0 when there are UVs, indices) and the morph targets of a
-:class:`~morph.mesh.targets.MorphTargets` (POSITION and NORMAL displacements; the normal-only
+:class:`~morph.export.targets.MorphTargets` (POSITION and NORMAL displacements; the normal-only
 targets' POSITION accessors share one buffer view of zeros), one node, and one animation
 whose channel drives the node's ``weights`` with LINEAR interpolation at the sample times.
 Target names go in ``mesh.extras.targetNames`` (Blender reads them as shape-key names).
@@ -10,7 +10,7 @@ Target names go in ``mesh.extras.targetNames`` (Blender reads them as shape-key 
 ``.gltf`` is the JSON with the buffer embedded as a base64 data URI, so that either is one
 self-contained file. Reference: the glTF 2.0 specification, Khronos, 2021.
 
-Reading is :mod:`morph.mesh.gltf_reader`.
+Reading is :mod:`morph.io.gltf`.
 """
 
 from __future__ import annotations
@@ -26,16 +26,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import KeyframeError
+from ..io.gltf import GLB_MAGIC, GLTF_SUFFIXES, read_gltf
 from ..output import AtomicFile
-from .gltf_reader import GLB_MAGIC, read_gltf
 
 if TYPE_CHECKING:
-    from .io import TextureCoordinates
+    from ..geometry.texture import TextureCoordinates
     from .targets import MorphTargets
 
-__all__ = ["write_gltf", "GLTF_SUFFIXES"]
+__all__ = ["write_gltf"]
 
-GLTF_SUFFIXES = (".glb", ".gltf")
 
 _JSON, _BIN = 0x4E4F534A, 0x004E4942
 _FLOAT, _UINT, _USHORT = 5126, 5125, 5123

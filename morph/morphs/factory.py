@@ -8,9 +8,9 @@ from typing import Any
 from ..curves import METHODS
 from ..errors import InvalidInputError
 from ..types import ArrayLike, MeshLike
+from .base import KeyframeMorph
 from .blend import BLENDS, VertexBlend
-from .frames import KeyframeMorph
-from .morph import MeshMorph
+from .mesh_morph import MeshMorph
 
 __all__ = ["morph_between", "ALL_METHODS"]
 

@@ -37,9 +37,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputWarning, InvalidInputError
+from ..geometry.normals import VertexNormals
 from ..machine import check_memory
-from .frames import KeyframeMorph
-from .normals import VertexNormals
+from ..morphs.base import KeyframeMorph
 
 __all__ = ["MorphTargets", "morph_targets", "TARGET_KINDS", "DEFAULT_TOLERANCE"]
 

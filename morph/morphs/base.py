@@ -2,11 +2,11 @@
 
 Subclasses say how frames come out of their curves (:meth:`KeyframeMorph._compute_frames`):
 
-- :class:`~morph.mesh.blend.VertexBlend`: blends of the keyframes' vertex positions, a row of
+- :class:`~morph.morphs.blend.VertexBlend`: blends of the keyframes' vertex positions, a row of
   coefficients times a fixed *frame matrix* (:meth:`KeyframeMorph.frame_coefficients`,
   :attr:`KeyframeMorph.frame_matrix`), all frames in one GEMM;
-- :class:`~morph.mesh.morph.MeshMorph`: the C1 curve in Kendall shape space (each segment's
-  frames one GEMM with that segment's basis, :mod:`morph.mesh.segments`) or in the deformation
+- :class:`~morph.morphs.mesh_morph.MeshMorph`: the C1 curve in Kendall shape space (each segment's
+  frames one GEMM with that segment's basis, :mod:`morph.morphs.segments`) or in the deformation
   space, pose included.
 """
 
@@ -23,18 +23,13 @@ from numpy.typing import DTypeLike
 
 from ..curves import PiecewiseBezier, check_times, interpolate
 from ..errors import InputWarning, InvalidInputError
+from ..geometry.texture import TextureCoordinates
+from ..geometry.weights import vertex_weights
+from ..io.inputs import as_float_array
+from ..io.meshes import keyframe_has_normals, keyframe_texture, load_keyframes
 from ..machine import check_memory
 from ..manifolds import KendallShapes, Manifold
-from ..types import ArrayLike, MeshLike, PathLike, Weights
-from .io import (
-    TextureCoordinates,
-    as_float_array,
-    keyframe_has_normals,
-    keyframe_texture,
-    load_keyframes,
-    write_sequence,
-)
-from .weights import vertex_weights
+from ..types import ArrayLike, MeshLike, Weights
 
 __all__ = ["KeyframeMorph", "MAX_FRAMES", "WEIGHTS"]
 
@@ -96,7 +91,7 @@ class KeyframeMorph:
     ----------
     keyframes : sequence
         Paths, trimesh / pyvista meshes or (N, 3) vertex arrays (see
-        :func:`~morph.mesh.io.load_keyframes`).
+        :func:`~morph.io.meshes.load_keyframes`).
     faces : array_like, shape (M, 3), optional
         Needed when the keyframes are plain arrays.
     times : array_like, optional
@@ -105,7 +100,7 @@ class KeyframeMorph:
     closed : bool, default: False
         Loop back to the first keyframe.
     weights : "area", "uniform" or array_like, default: "area"
-        Vertex weights of the shape metric (see :func:`~morph.mesh.weights.vertex_weights`).
+        Vertex weights of the shape metric (see :func:`~morph.geometry.weights.vertex_weights`).
 
     Attributes
     ----------
@@ -149,7 +144,7 @@ class KeyframeMorph:
     @cached_property
     def texture(self) -> TextureCoordinates | None:
         """The first keyframe's texture coordinates, if it has them (read on first use, for
-        export; see :func:`~morph.mesh.io.keyframe_texture`)."""
+        export; see :func:`~morph.io.meshes.keyframe_texture`)."""
         if self._first is None:
             return None
         return keyframe_texture(self._first, self.faces, self.n_vertices)
@@ -266,34 +261,6 @@ class KeyframeMorph:
     def shapes(self, ts: ArrayLike) -> np.ndarray:
         """Pre-shapes of the frames (centred, unit weighted norm), shape (F, N, 3)."""
         return KendallShapes(self.n_vertices, weights=self.weights).project(self.frames(ts))
-
-    def export(self, directory: PathLike, n_frames: int | None = None,
-               ts: ArrayLike | None = None, fmt: str = "ply", *,
-               force: bool = False, **animation) -> list[Path]:
-        """Write the morph for other tools.
-
-        A path ending in ``.glb``, ``.gltf``, ``.usd``, ``.usda`` or ``.usdc`` gets one
-        animation file (glTF morph targets or a USD point cache, see
-        :func:`~morph.mesh.export.export_animation`, which takes the keyword options
-        ``fps``, ``targets`` and ``tolerance`` and also reports the achieved error). Any other
-        path is a folder for the mesh sequence: PLY or OBJ files ``frame-0000.ply``, ... (see
-        :func:`~morph.mesh.io.write_sequence`: a previous sequence in the folder is replaced
-        whole, other files are never touched, the keyframe files never overwritten).
-        """
-        from .export import ANIMATION_SUFFIXES, export_animation
-
-        if Path(directory).suffix.lower() in ANIMATION_SUFFIXES:
-            return [export_animation(self, directory, n_frames=n_frames, ts=ts,
-                                     **animation).path]
-        if animation:
-            raise InvalidInputError(f"{', '.join(animation)}: options of animation files "
-                                    f"({', '.join(ANIMATION_SUFFIXES)}) only")
-        if ts is None:
-            ts = self.sample_times(n_frames if n_frames is not None else 60)
-        return write_sequence(directory, self.iter_frames(ts), self.faces, fmt=fmt,
-                              inputs=self.source_paths, force=force,
-                              texture=self.texture,
-                              normals=self.has_normals)
 
     def __repr__(self) -> str:
         k, n, _ = self.keyframes.shape

@@ -1,7 +1,7 @@
-"""The gauge-fixed shape coefficients of :class:`~morph.mesh.segments.SegmentSpans`, compiled
-(numba), for the calls that also multiply out through :mod:`morph.mesh.basis_kernel`.
+"""The gauge-fixed shape coefficients of :class:`~morph.morphs.segments.SegmentSpans`, compiled
+(numba), for the calls that also multiply out through :mod:`morph.morphs.basis_kernel`.
 
-The same arithmetic as :meth:`SegmentSpans.coefficients <morph.mesh.segments.SegmentSpans.
+The same arithmetic as :meth:`SegmentSpans.coefficients <morph.morphs.segments.SegmentSpans.
 coefficients>`, one frame at a time on (12 × 3) coefficient arrays with the segment's (12 × 12)
 Gram G: geodesic de Casteljau in the span, each step
 
@@ -207,7 +207,7 @@ def shape_coefficients(grams: np.ndarray, cross_ref: np.ndarray, first_logs: np.
                        first_angles: np.ndarray, degrees: np.ndarray, ref_degrees: np.ndarray,
                        idx: np.ndarray, s: np.ndarray) -> np.ndarray | None:
     """Coefficients Z (F, 12, 3) as :meth:`SegmentSpans.coefficients
-    <morph.mesh.segments.SegmentSpans.coefficients>` computes them, from its arrays; None where
+    <morph.morphs.segments.SegmentSpans.coefficients>` computes them, from its arrays; None where
     some frame's rotation is not handled here (recompute with numpy) or numba is missing."""
     kernel = _kernel()
     if kernel is None:  # pragma: no cover - numba is a dependency

@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..manifolds import Euclidean
 from ..types import ArrayLike, MeshLike, Weights
-from .frames import KeyframeMorph, check_excursion
+from .base import KeyframeMorph, check_excursion
 
 __all__ = ["VertexBlend", "BLENDS"]
 
@@ -35,7 +35,7 @@ class VertexBlend(KeyframeMorph):
     Parameters
     ----------
     keyframes, faces, times, closed, weights
-        As for :class:`~morph.mesh.frames.KeyframeMorph` (``weights`` only matter to
+        As for :class:`~morph.morphs.base.KeyframeMorph` (``weights`` only matter to
         :meth:`shapes`).
     method : {"linear", "vertex-spline"}, default: "linear"
 

@@ -1,11 +1,11 @@
 """Morphs of landmark configurations (2-D or 3-D): the paper's own application, from files.
 
-The same construction as :class:`~morph.mesh.morph.MeshMorph` on k points in R^d, without faces
-or vertex weights (uniform, the classical Kendall metric): the configurations are centred,
-scaled to unit centroid size and aligned in sequence, the C1 curve runs through them in Kendall
-shape space (SO(d) quotient), each point is turned onto the reference curve (the Euclidean
-spline of the aligned configurations) to fix the gauge, and the centroid size follows a C1 curve
-of its logarithm. The frame is steady: the configurations are shown in the first one's
+The same construction as :class:`~morph.morphs.mesh_morph.MeshMorph` on k points in R^d,
+without faces or vertex weights (uniform, the classical Kendall metric): the configurations are
+centred, scaled to unit centroid size and aligned in sequence, the C1 curve runs through them in
+Kendall shape space (SO(d) quotient), each point is turned onto the reference curve (the
+Euclidean spline of the aligned configurations) to fix the gauge, and the centroid size follows a
+C1 curve of its logarithm. The frame is steady: the configurations are shown in the first one's
 orientation, centred at its centroid. ``method="linear"`` or ``"vertex-spline"`` blends the
 aligned configurations instead (the baseline).
 
@@ -17,23 +17,21 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterator, Sequence
-from pathlib import Path
 
 import numpy as np
 
 from ..curves import METHODS, check_times, interpolate
 from ..errors import InvalidInputError, KeyframeError
+from ..io.inputs import as_float_array
+from ..io.landmarks import Landmarks, load_landmarks
 from ..machine import check_memory
 from ..manifolds import Euclidean, KendallShapes
 from ..types import ArrayLike
+from .base import MAX_FRAMES
 from .blend import BLENDS
-from .frames import MAX_FRAMES
-from .io import as_float_array
-from .landmarks import Landmarks, load_landmarks
-from .morph import align_in_sequence
-from .safe_read import read_regular_file
+from .mesh_morph import align_in_sequence
 
-__all__ = ["LandmarkMorph", "load_links"]
+__all__ = ["LandmarkMorph"]
 
 #: Arrays of the frames' size that frames() holds at once (shape curve, reference, result).
 FRAME_TEMPORARIES = 6
@@ -163,37 +161,3 @@ class LandmarkMorph:
         k, n, d = self.keyframes.shape
         return (f"LandmarkMorph({k} configurations, {n} landmarks in {d}-D, "
                 f"method={self.method!r}{', closed' if self.closed else ''})")
-
-
-def load_links(path: str | os.PathLike, n_landmarks: int) -> np.ndarray:
-    """Links to draw between landmarks, as in geomorph: one pair of landmark numbers (from 1)
-    per line, separated by spaces, commas or tabs; ``#`` starts a comment.
-
-    Parameters
-    ----------
-    path : path
-    n_landmarks : int
-
-    Returns
-    -------
-    ndarray of int, shape (L, 2)
-        From 0.
-    """
-    path = Path(path)
-    text = read_regular_file(path, label=str(path)).decode("utf-8-sig", errors="replace")
-    pairs = []
-    for n, line in enumerate(text.splitlines(), start=1):
-        line = line.split("#", 1)[0].replace(",", " ").strip()
-        if not line:
-            continue
-        parts = line.split()
-        try:
-            a, b = (int(p) for p in parts)
-        except ValueError:
-            raise KeyframeError(f"{path.name}: line {n}: expected two landmark numbers, got "
-                                f"{line!r}") from None
-        for v in (a, b):
-            if not 1 <= v <= n_landmarks:
-                raise KeyframeError(f"{path.name}: line {n}: landmark {v} out of 1..{n_landmarks}")
-        pairs.append((a - 1, b - 1))
-    return np.array(pairs, dtype=np.int64).reshape(-1, 2)

@@ -36,7 +36,7 @@ from ..errors import InvalidInputError, LandmarkFileError
 from ..output import AtomicFile
 from .safe_read import read_regular_file
 
-__all__ = ["Landmarks", "load_landmarks", "write_tps", "write_landmarks_csv",
+__all__ = ["Landmarks", "load_landmarks", "load_links", "write_tps", "write_landmarks_csv",
            "LANDMARK_SUFFIXES", "is_landmark_file"]
 
 LANDMARK_SUFFIXES = (".tps", ".nts", ".csv", ".tsv")
@@ -535,3 +535,38 @@ def write_landmarks_csv(path: str | os.PathLike, coords, ids: Sequence[str] | No
         for sid, x in zip(ids, coords, strict=True):
             w.writerow([sid] + list(map(repr, x.ravel().tolist())))
     return Path(path)
+
+
+def load_links(path: str | os.PathLike, n_landmarks: int) -> np.ndarray:
+    """Links to draw between landmarks, as in geomorph: one pair of landmark numbers (from 1)
+    per line, separated by spaces, commas or tabs; ``#`` starts a comment.
+
+    Parameters
+    ----------
+    path : path
+    n_landmarks : int
+
+    Returns
+    -------
+    ndarray of int, shape (L, 2)
+        From 0.
+    """
+    path = Path(path)
+    text = read_regular_file(path, label=str(path)).decode("utf-8-sig", errors="replace")
+    pairs = []
+    for n, line in enumerate(text.splitlines(), start=1):
+        line = line.split("#", 1)[0].replace(",", " ").strip()
+        if not line:
+            continue
+        parts = line.split()
+        try:
+            a, b = (int(p) for p in parts)
+        except ValueError:
+            raise LandmarkFileError(f"{path.name}: line {n}: expected two landmark numbers, got "
+                                f"{line!r}") from None
+        for v in (a, b):
+            if not 1 <= v <= n_landmarks:
+                raise LandmarkFileError(f"{path.name}: line {n}: landmark {v} out of "
+                                        f"1..{n_landmarks}")
+        pairs.append((a - 1, b - 1))
+    return np.array(pairs, dtype=np.int64).reshape(-1, 2)

@@ -1,10 +1,10 @@
 """A morph out to other tools as one animation file: glTF morph targets or a USD point cache.
 
 The format comes from the file's extension (:data:`ANIMATION_SUFFIXES`). glTF holds the morph as
-morph targets and sampled weights (:mod:`morph.mesh.targets`, :mod:`morph.mesh.gltf`): exact for
+morph targets and sampled weights (:mod:`morph.export.targets`, :mod:`morph.export.gltf`): exact for
 the Kendall morph and the vertex blends with a size independent of the number of frames,
 compressed to a tolerance for the deformation space. USD holds every frame's points
-(:mod:`morph.mesh.usd`).
+(:mod:`morph.export.usd`).
 """
 
 from __future__ import annotations
@@ -16,13 +16,15 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..io.gltf import GLTF_SUFFIXES
+from ..io.meshes import write_sequence
+from ..morphs.base import KeyframeMorph
 from ..types import ArrayLike
-from .frames import KeyframeMorph
-from .gltf import GLTF_SUFFIXES, write_gltf
+from .gltf import write_gltf
 from .targets import MorphTargets, morph_targets
 from .usd import USD_SUFFIXES, write_usd
 
-__all__ = ["export_animation", "AnimationExport", "ANIMATION_SUFFIXES"]
+__all__ = ["export_morph", "export_animation", "AnimationExport", "ANIMATION_SUFFIXES"]
 
 ANIMATION_SUFFIXES = GLTF_SUFFIXES + USD_SUFFIXES
 
@@ -64,7 +66,7 @@ def export_animation(morph: KeyframeMorph, path: str | os.PathLike, *,
     fps : float, default: 24.0
         Samples per second of the animation.
     targets : {"auto", "span", "blend", "compressed", "frames"}, default: "auto"
-        glTF only (see :func:`~morph.mesh.targets.morph_targets`).
+        glTF only (see :func:`~morph.export.targets.morph_targets`).
     tolerance : float, optional
         glTF compressed targets: the largest vertex error, relative to the bounding-box
         diagonal.
@@ -118,3 +120,54 @@ def _generator() -> str:
         return f"morph {version('morph')}"
     except PackageNotFoundError:  # pragma: no cover - running from a source tree
         return "morph"
+
+
+def export_morph(morph: KeyframeMorph, path: str | os.PathLike, n_frames: int | None = None,
+                 ts: ArrayLike | None = None, fmt: str = "ply", *, force: bool = False,
+                 **animation) -> list[Path]:
+    """Write a morph for other tools: one animation file, or a folder of mesh files.
+
+    A path ending in ``.glb``, ``.gltf``, ``.usd``, ``.usda`` or ``.usdc`` gets one animation
+    file (glTF morph targets or a USD point cache, see :func:`export_animation`, which takes
+    the keyword options ``fps``, ``targets`` and ``tolerance`` and also reports the achieved
+    error). Any other path is a folder for the mesh sequence: PLY or OBJ files
+    ``frame-0000.ply``, ... (see :func:`~morph.io.write_sequence`: a previous sequence in the
+    folder is replaced whole, other files are never touched, the keyframe files never
+    overwritten).
+
+    Parameters
+    ----------
+    morph : KeyframeMorph
+    path : path
+    n_frames : int, optional
+        Default: 60 for a sequence, the animation's own default for a file.
+    ts : array_like, optional
+        The times (instead of ``n_frames``).
+    fmt : {"ply", "obj"}, default: "ply"
+        Mesh format of a sequence.
+    force : bool, default: False
+        Write into a folder that would otherwise be refused (only morph's own names).
+    **animation
+        ``fps``, ``targets``, ``tolerance`` for animation files.
+
+    Returns
+    -------
+    list of Path
+        The file written, or the sequence's files.
+
+    Examples
+    --------
+    >>> from morph import MeshMorph, example_keyframes, export_morph
+    >>> m = MeshMorph.from_files(example_keyframes("tube"))
+    >>> export_morph(m, "tube.glb", n_frames=48)  # doctest: +SKIP
+    """
+    if Path(path).suffix.lower() in ANIMATION_SUFFIXES:
+        return [export_animation(morph, path, n_frames=n_frames, ts=ts, **animation).path]
+    if animation:
+        raise InvalidInputError(f"{', '.join(animation)}: options of animation files "
+                                f"({', '.join(ANIMATION_SUFFIXES)}) only")
+    if ts is None:
+        ts = morph.sample_times(n_frames if n_frames is not None else 60)
+    return write_sequence(path, morph.iter_frames(ts), morph.faces, fmt=fmt,
+                          inputs=morph.source_paths, force=force, texture=morph.texture,
+                          normals=morph.has_normals)

@@ -1,12 +1,12 @@
-"""The inputs of the analysis functions: shapes given as arrays, meshes or mesh files.
+"""Shapes as the analysis functions take them: arrays, meshes, mesh files, landmark files.
 
 Every analysis function takes shapes the way :class:`~morph.MeshMorph` takes keyframes: paths
 (OBJ/PLY/OFF/glTF), ``trimesh.Trimesh``, ``pyvista.PolyData``, or (k, m) arrays of points
 (landmarks, in 2-D or 3-D); or landmark files (TPS, NTS, CSV/TSV: every specimen of each file,
-see :mod:`morph.mesh.landmarks`). The metric is tr(X^T diag(w) Y) with weights w:
+see :mod:`morph.io.landmarks`). The metric is tr(X^T diag(w) Y) with weights w:
 
 - ``weights=None`` (default): lumped vertex areas for meshes (the same default as ``morph
-  info`` and ``MeshMorph``, see :func:`~morph.mesh.weights.vertex_weights`), uniform for plain
+  info`` and ``MeshMorph``, see :func:`~morph.geometry.weights.vertex_weights`), uniform for plain
   point arrays (classical Kendall landmarks);
 - ``"area"`` or ``"uniform"``, or an array of k non-negative numbers.
 """
@@ -18,10 +18,12 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..geometry.weights import vertex_weights
 from ..manifolds import KendallShapes
-from ..mesh import as_float_array, is_mesh_like, load_keyframes, vertex_weights
-from ..mesh.landmarks import is_landmark_file, load_landmarks
 from ..types import Shapes, Weights
+from .arrays import as_float_array, is_mesh_like
+from .landmarks import is_landmark_file, load_landmarks
+from .meshes import load_keyframes
 
 __all__ = ["as_shapes", "shape_space", "landmark_shapes"]
 
@@ -97,7 +99,7 @@ def landmark_shapes(paths) -> tuple[np.ndarray, list[str]]:
     Parameters
     ----------
     paths : sequence of paths
-        TPS, NTS, CSV or TSV files (:func:`~morph.mesh.landmarks.load_landmarks`) with the same
+        TPS, NTS, CSV or TSV files (:func:`~morph.io.landmarks.load_landmarks`) with the same
         number of landmarks and dimension.
 
     Returns
@@ -121,5 +123,16 @@ def landmark_shapes(paths) -> tuple[np.ndarray, list[str]]:
 
 
 def shape_space(xs: np.ndarray, weights) -> KendallShapes:
-    """The Kendall space of configurations like ``xs`` (..., k, m) with these weights."""
+    """The Kendall space of configurations like ``xs`` (..., k, m) with these weights.
+
+    Parameters
+    ----------
+    xs : ndarray, shape (..., k, m)
+    weights : ndarray, shape (k,), or None
+        None: uniform.
+
+    Returns
+    -------
+    KendallShapes
+    """
     return KendallShapes(xs.shape[-2], ambient_dim=xs.shape[-1], weights=weights)

@@ -35,9 +35,12 @@ import numpy as np
 from ..errors import KeyframeError
 from .safe_read import read_regular_file
 
-__all__ = ["read_gltf", "load_shape_keys", "load_weight_animation", "WeightAnimation",
+__all__ = ["GLTF_SUFFIXES", "read_gltf", "load_shape_keys", "load_weight_animation",
+           "WeightAnimation",
            "check_gltf_references", "GLB_MAGIC"]
 
+#: The glTF file suffixes: binary container and JSON.
+GLTF_SUFFIXES = (".glb", ".gltf")
 GLB_MAGIC = b"glTF"
 _JSON_CHUNK, _BIN_CHUNK = 0x4E4F534A, 0x004E4942
 _COMPONENTS = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16,

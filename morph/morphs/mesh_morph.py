@@ -20,7 +20,7 @@ The curves are built on full (N, 3) pre-shapes, each knot velocity from a bounde
 neighbouring keyframes (:func:`~morph.curves.velocities.development_counts`): linear in K and N.
 Evaluation: every point of a segment lies in the span of that segment's control points, so each
 segment is evaluated on 12 × 3 coefficients with a 12 × 12 Gram and its frames are its
-(N × 13) basis times them (:class:`~morph.mesh.segments.SegmentSpans`; compiled kernels for
+(N × 13) basis times them (:class:`~morph.morphs.segments.SegmentSpans`; compiled kernels for
 large calls): the cost of a frame does not depend on K. :meth:`MeshMorph.reference_frames` is
 the straightforward evaluation on full vertex arrays; the tests check that both agree.
 """
@@ -36,9 +36,9 @@ from ..curves import METHODS, BernsteinCurve, PiecewiseBezier, QuaternionCurve, 
 from ..errors import CutLocusError, InvalidInputError, KeyframeError
 from ..manifolds import SO3, Euclidean, KendallShapes
 from ..types import ArrayLike, MeshLike, Weights
+from .base import KeyframeMorph, check_excursion, warn_input
 from .basis_kernel import use_kernel
 from .deformation import DeformationField
-from .frames import KeyframeMorph, check_excursion, warn_input
 from .pose_kernel import PoseTables, evaluate_pose
 from .segments import SegmentSpans
 
@@ -96,7 +96,7 @@ class MeshMorph(KeyframeMorph):
         last being the time of return to the first keyframe).
     method : {"optimal", "alpha", "geodesic"}, default: "optimal"
         The curve method in shape space (see :func:`morph.interpolate`). The vertex blends that
-        most tools use are :class:`~morph.mesh.blend.VertexBlend`.
+        most tools use are :class:`~morph.morphs.blend.VertexBlend`.
     closed : bool, default: False
         Loop back to the first keyframe.
     weights : "area", "uniform" or array_like, default: "area"
@@ -174,7 +174,7 @@ class MeshMorph(KeyframeMorph):
 
     def _build_shape_curves(self) -> None:
         """The Kendall space's curves: the shape curve and its gauge reference (kept segment
-        by segment on local spans, :class:`~morph.mesh.segments.SegmentSpans`), and the
+        by segment on local spans, :class:`~morph.morphs.segments.SegmentSpans`), and the
         log-size curve."""
         n = self.n_vertices
         full = KendallShapes(n, weights=self.weights)
@@ -236,9 +236,20 @@ class MeshMorph(KeyframeMorph):
 
     def frame_span(self) -> np.ndarray | None:
         """[1, X_1, ..., X_K] in the Kendall space (see
-        :meth:`~morph.mesh.frames.KeyframeMorph.frame_span`); None in the deformation space,
+        :meth:`~morph.morphs.base.KeyframeMorph.frame_span`); None in the deformation space,
         whose per-face rotations leave any fixed span."""
         return super().frame_span() if self.space == "kendall" else None
+
+    def fixed_pose_keyframes(self) -> np.ndarray:
+        """The keyframes in the first one's position and orientation, each at its own size:
+        :math:`c_0 + s_j P_j O_0` (the frames of ``pose="fixed"`` at the keyframe times).
+
+        Returns
+        -------
+        ndarray, shape (K, N, 3)
+        """
+        return (self.centroids[0] + self.sizes[:, None, None] * self.aligned_preshapes
+                @ self.orientations[0])
 
     def shapes(self, ts: ArrayLike) -> np.ndarray:
         """Pre-shapes Z(t) of the frames (centred, unit weighted norm), shape (F, N, 3)."""

@@ -1,0 +1,215 @@
+"""The commands of shape analysis: ``info``, ``procrustes``, ``plot``, and ``figures``.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+from ..analysis import consecutive_turns, suggest_space
+from ..errors import MorphError
+from ..geometry import edge_length_spread
+from .inputs import keyframe_inputs, names_landmark_files
+
+
+def cmd_info(args) -> int:
+    from ..analysis import distance_matrix, frechet_mean
+    from ..geometry.weights import vertex_weights
+    from ..io import landmark_shapes
+    from ..io.meshes import load_keyframes
+    from ..manifolds import KendallShapes
+
+    landmarks = names_landmark_files(args.keyframes)
+    if landmarks:
+        if args.weights != "area" or args.shape_keys:
+            raise MorphError("--weights and --shape-keys are for meshes; landmarks are "
+                             "weighted uniformly")
+        configs, names = landmark_shapes(args.keyframes)
+        vertices, faces, w, weighting = list(configs), None, None, "uniform"
+    else:
+        items, faces, names = keyframe_inputs(args.keyframes, args.shape_keys)
+        vertices, faces = load_keyframes(items, faces)
+        w, weighting = vertex_weights(vertices, faces, args.weights), args.weights
+    # The n x n table is printed only for a readable number of shapes (or asked for in full
+    # with --json / --csv): no quadratic work for a table nobody can read.
+    table = args.json or args.csv or len(vertices) <= INFO_TABLE_MAX
+    d = distance_matrix(vertices, weights=w) if table or not landmarks else None
+    mean = frechet_mean(vertices, weights=w)
+    k, dim = vertices[0].shape
+    space = KendallShapes(k, dim, weights=w)
+    stack = np.stack(vertices)
+    to_mean = space.dist(mean.mean, space.project(stack))
+    sizes = space.centroid_size(stack - space.centroid(stack)[:, None, :])
+    spread = None if landmarks else edge_length_spread(vertices, faces)
+    turns = consecutive_turns(stack, weights=w)
+    if args.json or args.csv:
+        return _info_table(args, names, d, to_mean, sizes, mean, spread, landmarks, k, dim,
+                           faces, weighting, turns)
+    if landmarks:
+        print(f"{len(vertices)} specimens, {k} landmarks in {dim}-D")
+    else:
+        print(f"{len(vertices)} keyframes, {k} vertices, {len(faces)} faces each; "
+              "connectivity shared (same vertex count, identical faces)")
+    width = max(len(n) for n in names)
+    if table:
+        print(f"\nRiemannian shape distances (radians, {weighting} weights); the last column "
+              "is the distance to the mean, then the shape's number:")
+        print(" " * (width + 1) + " ".join(f"{i:>7d}" for i in range(len(names)))
+              + "    to mean")
+        for i, (name, row) in enumerate(zip(names, d, strict=True)):
+            print(f"{name:>{width}s} " + " ".join(f"{v:7.4f}" for v in row)
+                  + f"    {to_mean[i]:7.4f}   ({i})")
+    else:
+        print(f"\nRiemannian shape distance to the mean (radians, {weighting} weights); the "
+              f"table of all pairs is shown for at most {INFO_TABLE_MAX} shapes (--csv or "
+              "--json write it):")
+        for name, dm in zip(names, to_mean, strict=True):
+            print(f"{name:>{width}s} {dm:7.4f}")
+    state = "converged" if mean.converged else "NOT converged"
+    print(f"\nFrechet mean: {state} in {mean.n_iter} iterations, "
+          f"variance {mean.variance:.4g} rad^2")
+    if len(turns) <= INFO_TABLE_MAX:
+        print("\nTurn between consecutive keyframes (degrees): "
+              + " ".join(f"{t:.0f}" for t in turns))
+    large = np.flatnonzero(turns > TURN_WARNING)
+    if len(large) > MAX_TURN_WARNINGS:
+        print(f"Warning: {len(large)} consecutive pairs turn by more than {TURN_WARNING:.0f} "
+              f"degrees (the first: {names[large[0]]} -> {names[large[0] + 1]}); the morph "
+              "turns the shorter way round, which may not be the way you expect")
+        large = ()
+    for i in large:
+        print(f"Warning: {names[i]} -> {names[i + 1]} turns by {turns[i]:.0f} degrees; the "
+              "morph turns the shorter way round, which may not be the way you expect (add a "
+              "keyframe in between to choose)")
+    if spread is not None:
+        print("\nEdge lengths against the first keyframe (mean |l/l0 - 1|): "
+              + " ".join(f"{100 * x:.1f}%" for x in spread))
+        space_name, reason = suggest_space(spread, d)
+        print(f"Suggested space: {space_name} ({reason})")
+    return 0
+
+
+#: ``info`` prints the table of all pairwise distances for at most this many shapes.
+INFO_TABLE_MAX = 60
+
+
+#: Beyond this many large turns, ``info`` sums them up in one line.
+MAX_TURN_WARNINGS = 5
+
+
+#: Consecutive keyframes turned by more than this many degrees get a warning from ``info``.
+TURN_WARNING = 150.0
+
+
+def _info_table(args, names, d, to_mean, sizes, mean, spread, landmarks, k, dim, faces,
+                weighting, turns) -> int:
+    """``info --json`` (everything, one object) or ``--csv`` (one row per shape)."""
+    import csv
+    import json
+
+    if args.json:
+        doc = {"shapes": list(names), "kind": "landmarks" if landmarks else "meshes",
+               "points": k, "dimension": dim, "faces": None if faces is None else len(faces),
+               "weights": weighting, "distances": np.round(d, 12).tolist(),
+               "distance_to_mean": np.round(to_mean, 12).tolist(),
+               "centroid_size": sizes.tolist(), "turns_degrees": turns.tolist(),
+               "frechet_mean": {"converged": bool(mean.converged), "iterations": mean.n_iter,
+                                "variance": mean.variance}}
+        if spread is not None:
+            doc["edge_length_spread"] = spread.tolist()
+            doc["suggested_space"] = suggest_space(spread, d)[0]
+        print(json.dumps(doc, indent=2))
+        return 0
+    w = csv.writer(sys.stdout, lineterminator="\n")
+    w.writerow(["shape", *names, "distance_to_mean", "centroid_size"])
+    for name, row, dm, size in zip(names, d, to_mean, sizes, strict=True):
+        w.writerow([name, *(f"{v:.12g}" for v in row), f"{dm:.12g}", f"{size:.12g}"])
+    return 0
+
+
+def cmd_procrustes(args) -> int:
+    from ..analysis import procrustes
+    from ..io import landmark_shapes
+    from ..io.landmarks import write_landmarks_csv, write_tps
+    from ..output import AtomicFile
+
+    suffix = args.output.suffix.lower()
+    if suffix not in (".tps", ".csv", ".tsv"):
+        raise MorphError(f"{args.output}: aligned coordinates are written as .tps, .csv or "
+                         ".tsv")
+    if not names_landmark_files(args.shapes):
+        raise MorphError("procrustes takes landmark files (.tps, .nts, .csv, .tsv)")
+    AtomicFile(args.output, inputs=args.shapes).discard()  # checked before any work
+    configs, names = landmark_shapes(args.shapes)
+    gpa = procrustes(configs, scaling=args.scaling)
+    coords = gpa.tangent + gpa.consensus if args.tangent else gpa.aligned
+    write = write_tps if suffix == ".tps" else write_landmarks_csv
+    write(args.output, coords, names, inputs=args.shapes)
+    state = "converged" if gpa.converged else "NOT converged"
+    print(f"wrote {args.output} ({len(coords)} aligned configurations, {args.scaling} "
+          f"Procrustes, {state} in {gpa.n_iter} iterations; distances to the consensus "
+          f"{gpa.distances.min():.4f}..{gpa.distances.max():.4f} rad)")
+    return 0
+
+
+def cmd_plot(args) -> int:
+    from ..geometry.weights import vertex_weights
+    from ..io import landmark_shapes
+    from ..io.landmarks import load_links
+    from ..io.meshes import load_keyframes
+    from ..morphs.landmark import LandmarkMorph
+    from ..morphs.mesh_morph import MeshMorph
+    from ..output import AtomicFile
+    from ..render import plot_distances, plot_mds, plot_modes, plot_pca, plot_scree, save_figure
+    from ..render.plots import FIGURE_SUFFIXES
+
+    if args.output.suffix.lower() not in FIGURE_SUFFIXES:
+        raise MorphError(f"{args.output}: a figure must end in {', '.join(FIGURE_SUFFIXES)}")
+    inputs = [*args.shapes, *([args.links] if args.links else [])]
+    AtomicFile(args.output, inputs=inputs).discard()  # checked before any work
+    faces = links = None
+    if names_landmark_files(args.shapes):
+        configs, names = landmark_shapes(args.shapes)
+        shapes, w = list(configs), None
+        if args.links:
+            links = load_links(args.links, configs.shape[1])
+    else:
+        if args.links:
+            raise MorphError("--links: only for landmark files (.tps, .nts, .csv, .tsv)")
+        items, faces, names = keyframe_inputs(args.shapes, args.shape_keys)
+        shapes, faces = load_keyframes(items, faces)
+        w = vertex_weights(shapes, faces, args.weights)
+    if args.kind in ("pca", "scree", "modes") and len(shapes) < 3:
+        raise MorphError(f"{args.kind} needs at least 3 shapes, got {len(shapes)}")
+    if args.kind == "distances":
+        fig = plot_distances(shapes, labels=names, weights=w)
+    elif args.kind == "mds":
+        fig = plot_mds(shapes, labels=names, weights=w)
+    elif args.kind == "scree":
+        fig = plot_scree(shapes, weights=w)
+    elif args.kind == "modes":
+        fig = plot_modes(shapes, n_modes=args.modes, weights=w, faces=faces, links=links)
+    else:
+        curve = None
+        if args.curve:
+            morph = (LandmarkMorph(np.stack(shapes)) if faces is None
+                     else MeshMorph(shapes, faces, weights=w, pose="fixed"))
+            curve = morph.frames(morph.sample_times(CURVE_SAMPLES))
+        fig = plot_pca(shapes, components=args.components, labels=names, weights=w,
+                       curve=curve)
+    path = save_figure(fig, args.output, inputs=inputs)
+    print(f"wrote {path} ({args.kind}, {len(shapes)} shapes)")
+    return 0
+
+
+#: Samples of the morph curve drawn by ``plot pca --curve``.
+CURVE_SAMPLES = 200
+
+
+def cmd_figures(args) -> int:
+    from ..paper.figures import write_figures
+
+    for path in write_figures(args.output, force=args.force):
+        print(f"wrote {path}")
+    return 0
