@@ -12,6 +12,7 @@ from scipy.spatial.transform import Rotation
 from morph import SO3, Euclidean, MeshMorph, VertexBlend, interpolate, load_keyframes
 from morph.errors import KeyframeError
 from morph.manifolds import SPD, Power
+from morph.morphs import DeformationMorph, KendallMorph, SpanMorph
 from morph.morphs.deformation import face_frames, polar
 
 sys.path.insert(0, str(ROOT / "meshes"))
@@ -222,8 +223,11 @@ def test_deformation_space_errors(generated):
     with pytest.raises(Exception, match="space"):
         MeshMorph(keys, faces, space="arap")
     m = MeshMorph(keys, faces, space="deformation")
-    with pytest.raises(Exception, match="Kendall space only"):
-        _ = m.shape_curve
+    # one class per space: the Kendall morph's curves are not part of this one
+    assert isinstance(m, DeformationMorph) and isinstance(m, MeshMorph)
+    assert not isinstance(m, KendallMorph) and not hasattr(m, "shape_curve")
+    assert not isinstance(m, SpanMorph)  # no fixed span: the exporter compresses
+    assert isinstance(MeshMorph(keys, faces), SpanMorph)
     assert m.shapes([0.5]).shape == (1, len(keys[0]), 3)
     assert "space='deformation'" in repr(m)
 

@@ -84,9 +84,9 @@ def test_render_evaluates_frames_once_unless_they_do_not_fit(tmp_path, tube_morp
     import morph.render.scene as scene
 
     calls = []
-    real = MeshMorph._compute_frames
-    monkeypatch.setattr(MeshMorph, "_compute_frames",
-                        lambda self, ts, dtype: calls.append(len(ts)) or real(self, ts, dtype))
+    real = tube_morph.frames
+    monkeypatch.setattr(tube_morph, "frames",
+                        lambda ts, dtype=np.float64: calls.append(len(ts)) or real(ts, dtype))
     style = RenderStyle(size=(96, 64))
     once = render_morph(tube_morph, tmp_path / "once.gif", n_frames=40, style=style, quiet=True)
     assert calls == [40]
@@ -203,9 +203,9 @@ def test_render_on_a_dask_cluster_is_bit_identical(tmp_path, tube_morph):
 
 
 def test_default_jobs_follow_the_cores(monkeypatch):
-    from morph import cli
+    from morph.cli.inputs import default_jobs
 
-    monkeypatch.setattr("morph.render.parallel.available_cores", lambda: 2)
-    assert cli.default_jobs() == 1
-    monkeypatch.setattr("morph.render.parallel.available_cores", lambda: 16)
-    assert cli.default_jobs() == 16
+    monkeypatch.setattr("morph.machine.available_cores", lambda: 2)
+    assert default_jobs() == 1
+    monkeypatch.setattr("morph.machine.available_cores", lambda: 16)
+    assert default_jobs() == 16

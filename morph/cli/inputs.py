@@ -33,9 +33,9 @@ SERIAL_CORES = 2
 
 def default_jobs() -> int:
     """``--jobs`` when not given: 1 on small machines, else one worker per available core."""
-    from ..render.parallel import available_cores
+    from .. import machine
 
-    cores = available_cores()
+    cores = machine.available_cores()
     return 1 if cores <= SERIAL_CORES else cores
 
 
@@ -46,7 +46,7 @@ def build_compare(args, morph):
 
     if args.compare in BLENDS:
         keyframes = morph.keyframes
-        if getattr(morph, "pose", None) == "fixed":
+        if isinstance(morph, MeshMorph) and morph.pose == "fixed":
             # The same convention on both sides: each keyframe turned and moved into the
             # first one's orientation and position (its size kept), then blended.
             keyframes = morph.fixed_pose_keyframes()
@@ -135,7 +135,7 @@ def camera_and_style(args, labels: tuple[str, ...] = ()):
 def worker_count(args) -> int:
     """``--jobs``, at most one worker per available core: more only share the cores, and
     each worker process holds its own renderer (a warning says so)."""
-    from ..render.parallel import available_cores
+    from ..machine import available_cores
 
     if args.jobs is None:
         return default_jobs()

@@ -56,7 +56,8 @@ def de_casteljau(manifold: Manifold, control_points: ArrayLike, s: ArrayLike) ->
     Examples
     --------
     >>> import numpy as np
-    >>> from morph import Euclidean, de_casteljau
+    >>> from morph import Euclidean
+    >>> from morph.curves import de_casteljau
     >>> de_casteljau(Euclidean(1), [[0.0], [1.0], [1.0]], 0.5)
     array([0.75])
     """

@@ -40,6 +40,7 @@ from ..errors import InputWarning, InvalidInputError
 from ..geometry.normals import VertexNormals
 from ..machine import check_memory
 from ..morphs.base import KeyframeMorph
+from ..morphs.protocols import BlendMorph, SpanMorph
 
 __all__ = ["MorphTargets", "morph_targets", "TARGET_KINDS", "DEFAULT_TOLERANCE"]
 
@@ -147,7 +148,7 @@ def morph_targets(morph: KeyframeMorph, ts: np.ndarray, fps: float, *, kind: str
                      f"{n:,} frame targets of {morph.n_vertices:,} vertices",
                      "ask for fewer frames, or use span or compressed targets")
     frames = morph.frames(ts)
-    weights_blend = morph.blend_weights(ts)
+    weights_blend = morph.blend_weights(ts) if isinstance(morph, BlendMorph) else None
     if morph.closed:
         frames = np.concatenate([frames, frames[:1]])
         if weights_blend is not None:
@@ -157,8 +158,8 @@ def morph_targets(morph: KeyframeMorph, ts: np.ndarray, fps: float, *, kind: str
     diff = frames - base
     lo, hi = frames.min(axis=(0, 1)), frames.max(axis=(0, 1))
     tol = rel * float(np.linalg.norm(hi - lo))
-    span = morph.frame_span()
-    u = _basis(span) if span is not None and kind in ("auto", "span") else None
+    u = (_basis(morph.frame_span())
+         if isinstance(morph, SpanMorph) and kind in ("auto", "span") else None)
     if kind == "auto":  # exact whenever the morph allows it, with the fewer targets
         if weights_blend is not None:
             kind = "blend" if len(morph.keyframes) - 1 < len(frames) else "frames"
@@ -175,9 +176,8 @@ def morph_targets(morph: KeyframeMorph, ts: np.ndarray, fps: float, *, kind: str
         names = [f"keyframe {j}" for j in range(1, len(morph.keyframes))]
     elif kind == "span":
         if u is None:
-            raise InvalidInputError(f"this morph's frames have no fixed span (space "
-                                    f"{getattr(morph, 'space', '?')!r}); use compressed or "
-                                    "frames targets")
+            raise InvalidInputError(f"the frames of a {type(morph).__name__} have no fixed "
+                                    "span; use compressed or frames targets")
         coef = np.einsum("nc,fni->fci", u, diff)  # (F, r, 3)
         weights = coef.reshape(len(frames), -1)
         targets = np.zeros((3 * u.shape[1], len(base), 3))

@@ -1,13 +1,15 @@
-"""What every morph between keyframe meshes offers: frames, lazily or at once, and export.
+"""What every morph between keyframe meshes offers: frames, lazily or at once.
 
-Subclasses say how frames come out of their curves (:meth:`KeyframeMorph._compute_frames`):
+Each morph says how frames come out of its curves (:meth:`KeyframeMorph._compute_frames`):
 
 - :class:`~morph.morphs.blend.VertexBlend`: blends of the keyframes' vertex positions, a row of
-  coefficients times a fixed *frame matrix* (:meth:`KeyframeMorph.frame_coefficients`,
-  :attr:`KeyframeMorph.frame_matrix`), all frames in one GEMM;
-- :class:`~morph.morphs.mesh_morph.MeshMorph`: the C1 curve in Kendall shape space (each segment's
-  frames one GEMM with that segment's basis, :mod:`morph.morphs.segments`) or in the deformation
-  space, pose included.
+  blend weights times the keyframes, all frames in one GEMM;
+- :class:`~morph.morphs.kendall.KendallMorph`: the C1 curve in Kendall shape space (each
+  segment's frames one product with that segment's basis, :mod:`morph.morphs.segments`), pose
+  included;
+- :class:`~morph.morphs.deformation_morph.DeformationMorph`: per-face rotations and stretches.
+
+What an exporter may ask of a morph beyond this is in :mod:`morph.morphs.protocols`.
 """
 
 from __future__ import annotations
@@ -166,41 +168,6 @@ class KeyframeMorph:
         return interpolate(manifold, points, times=self.times, method=method or self.method,
                            closed=self.closed)
 
-    # -- what a subclass provides --------------------------------------------------------------
-    def frame_coefficients(self, ts: ArrayLike) -> np.ndarray:  # pragma: no cover - interface
-        """Rows of the frame GEMM at times ts, shape (F, R): frame f = row f @ frame_matrix."""
-        raise NotImplementedError
-
-    @property
-    def frame_matrix(self) -> np.ndarray:  # pragma: no cover - interface
-        """The (R, 3N) matrix that turns coefficient rows into flattened frames."""
-        raise NotImplementedError
-
-    def _frames_from_rows(self, rows: np.ndarray, dtype: np.dtype) -> np.ndarray:
-        """Frames (F, N, 3) from coefficient rows; a subclass may use a cheaper factorisation."""
-        return (rows @ self._frame_matrix_as(dtype)).reshape(len(rows), self.n_vertices, 3)
-
-    def _frame_matrix_as(self, dtype: np.dtype) -> np.ndarray:
-        if dtype == np.float64:
-            return self.frame_matrix
-        cache = self.__dict__.setdefault("_frame_matrix_cache", {})
-        if dtype not in cache:
-            cache[dtype] = self.frame_matrix.astype(dtype)
-        return cache[dtype]
-
-    def frame_span(self) -> np.ndarray | None:
-        """Columns (N, 3K + 1) whose span holds every coordinate column of every frame,
-        [1, X_1, ..., X_K]: frames are combinations of the keyframes turned by rotations,
-        plus offsets (None where they are not, as in the deformation space)."""
-        n = self.n_vertices
-        return np.concatenate([np.ones((n, 1)),
-                               self.keyframes.transpose(1, 0, 2).reshape(n, -1)], axis=1)
-
-    def blend_weights(self, ts: ArrayLike) -> np.ndarray | None:
-        """Weights b(t) (F, K), summing to 1, with frame(t) = sum_j b_j(t) X_j, when frames
-        are such blends of the keyframes (vertex blends); else None."""
-        return None
-
     # -- evaluation ------------------------------------------------------------------------------
     @property
     def n_vertices(self) -> int:
@@ -240,9 +207,8 @@ class KeyframeMorph:
         return self._compute_frames(ts, dtype)
 
     def _compute_frames(self, ts: np.ndarray, dtype: np.dtype) -> np.ndarray:
-        """Frames at checked times: the GEMM of coefficient rows and the frame matrix."""
-        rows = self.frame_coefficients(ts).astype(dtype, copy=False)
-        return self._frames_from_rows(rows, dtype)
+        """Frames at checked times (F, N, 3) in ``dtype``: what each morph provides."""
+        raise NotImplementedError  # pragma: no cover - interface
 
     def frame(self, t: float) -> np.ndarray:
         """Vertices of the frame at time t, shape (N, 3)."""

@@ -61,18 +61,22 @@ class VertexBlend(KeyframeMorph):
     def _curve_method(self) -> str:
         return "geodesic" if self.method == "linear" else "optimal"
 
-    def frame_coefficients(self, ts: ArrayLike) -> np.ndarray:
-        """The blend weights b(t), shape (F, K)."""
+    def blend_weights(self, ts: ArrayLike) -> np.ndarray:
+        """The blend weights b(t), shape (F, K): frame(t) = sum_j b_j(t) X_j
+        (:class:`~morph.morphs.protocols.BlendMorph`)."""
         return self.blend_curve(self.check_ts(ts))
 
-    def blend_weights(self, ts: ArrayLike) -> np.ndarray:
-        """The blend weights b(t), shape (F, K): frame(t) = sum_j b_j(t) X_j."""
-        return self.frame_coefficients(ts)
+    def _compute_frames(self, ts: np.ndarray, dtype: np.dtype) -> np.ndarray:
+        """All frames in one GEMM: the blend weights (F, K) times the keyframes (K, 3N)."""
+        rows = self.blend_weights(ts).astype(dtype, copy=False)
+        return (rows @ self._keyframe_matrix(dtype)).reshape(len(rows), self.n_vertices, 3)
 
-    @property
-    def frame_matrix(self) -> np.ndarray:
-        """The keyframes themselves, (K, 3N)."""
-        return self.keyframes.reshape(len(self.keyframes), 3 * self.n_vertices)
+    def _keyframe_matrix(self, dtype: np.dtype) -> np.ndarray:
+        """The keyframes as a (K, 3N) matrix in ``dtype`` (cached per dtype)."""
+        cache = self.__dict__.setdefault("_keyframe_matrices", {})
+        if dtype not in cache:
+            cache[dtype] = self.keyframes.reshape(len(self.keyframes), -1).astype(dtype)
+        return cache[dtype]
 
     def reference_frames(self, ts: ArrayLike, chunk: int = 8) -> np.ndarray:
         """The frames computed the straightforward way: a curve in R^(N×3) through the keyframes

@@ -29,7 +29,7 @@ from ..manifolds import Euclidean, KendallShapes
 from ..types import ArrayLike
 from .base import MAX_FRAMES
 from .blend import BLENDS
-from .mesh_morph import align_in_sequence
+from .pose import align_in_sequence
 
 __all__ = ["LandmarkMorph"]
 

@@ -23,6 +23,7 @@ from ..errors import InvalidInputError
 from ..morphs.base import KeyframeMorph
 from ..morphs.blend import BLENDS
 from ..morphs.landmark import LandmarkMorph
+from ..morphs.mesh_morph import MeshMorph
 from ..output import AtomicFile
 from .framing import UP_AXES, Camera, fit_view, support_values
 from .parallel import SceneSpec, available_cores, render_parallel
@@ -262,10 +263,9 @@ SPACE_NAMES = {"kendall": "Kendall shape space", "deformation": "deformation spa
 
 
 def morph_label(morph: KeyframeMorph) -> str:
-    """What a panel shows: the space and method of a shape morph, or the vertex blend."""
-    space = getattr(morph, "space", None)
-    if space:
-        return f"{SPACE_NAMES.get(space, space)} ({morph.method})"
+    """What a panel shows: the space and method of a mesh morph, or the vertex blend."""
+    if isinstance(morph, MeshMorph):
+        return f"{SPACE_NAMES[morph.space]} ({morph.method})"
     return f"vertex blend ({morph.method})"
 
 

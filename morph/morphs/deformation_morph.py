@@ -1,0 +1,48 @@
+"""Mesh morphing in the deformation space: per-face rotations and stretches, for articulated
+motion (see :mod:`morph.morphs.deformation` for the space and the reconstruction).
+
+``MeshMorph(..., space="deformation")`` makes a :class:`DeformationMorph`. The keyframes are
+aligned in sequence as for the Kendall morph (their global rotation removed first, so that the
+per-face rotations stay away from the half-turn), the deformation field carries shape and
+size, and the frame is placed by the same C1 centroid and orientation curves.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..curves import segment_index
+from .deformation import DeformationField
+from .pose import PosedMorph
+
+__all__ = ["DeformationMorph"]
+
+
+class DeformationMorph(PosedMorph):
+    """A C1 morph between keyframe meshes in the deformation space.
+
+    Parameters
+    ----------
+    keyframes, faces, times, method, closed, weights, pose
+        As for :class:`~morph.morphs.kendall.KendallMorph`.
+
+    Attributes
+    ----------
+    deformation : DeformationField
+        The per-face rotation and stretch curves and their reconstruction.
+    centroid_curve, orientation_curve : PiecewiseBezier
+        The pose curves (pose="interpolate" only); the size is the deformation's.
+    """
+
+    space = "deformation"
+
+    def _build_shape(self) -> None:
+        self.deformation = DeformationField(
+            self.aligned_preshapes * self.sizes[:, None, None], self.faces, self.curve_through,
+            closed=self.closed, labels=[p.name for p in self.source_paths] or None)
+
+    def _compute_frames(self, ts: np.ndarray, dtype: np.dtype) -> np.ndarray:
+        idx, s = segment_index(self.times, self.closed, ts)
+        _, rot, centre = self._pose(idx, s)
+        local = self.deformation.vertices(ts)
+        return (centre[:, None, :] + local @ rot).astype(dtype, copy=False)
