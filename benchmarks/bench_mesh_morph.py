@@ -19,7 +19,6 @@ from _meshes import tube_keyframes
 from _timing import best_time
 
 from morph import MeshMorph, VertexBlend
-from morph.morphs import basis_kernel
 
 
 def frames_vs_linear_and_reference() -> None:
@@ -30,15 +29,9 @@ def frames_vs_linear_and_reference() -> None:
     lin = VertexBlend(keys, faces, method="linear")
     weights = lin.blend_curve(ts)  # (300, 6) hat-function weights
     flat = np.stack(keys).reshape(6, -1)
-    kernel_sizes = basis_kernel.KERNEL_MIN_VERTICES, basis_kernel.KERNEL_MIN_VERTEX_FRAMES
-    m.frames(ts[:2])  # the compiled kernels loaded outside the timing
+    m.frames(ts[:2])
     t_fast = best_time(lambda: m.frames(ts), repeat=5)
     t_blend = best_time(lambda: weights @ flat, repeat=5)
-    # numpy alone (the compiled kernels off): one product per frame with the compact basis
-    basis_kernel.KERNEL_MIN_VERTICES = basis_kernel.KERNEL_MIN_VERTEX_FRAMES = 2**62
-    compact = MeshMorph(keys, faces)
-    t_compact = best_time(lambda: compact.frames(ts), repeat=3)
-    basis_kernel.KERNEL_MIN_VERTICES, basis_kernel.KERNEL_MIN_VERTEX_FRAMES = kernel_sizes
     start = time.perf_counter()
     ref = m.reference_frames(ts)
     t_ref = time.perf_counter() - start
@@ -47,8 +40,6 @@ def frames_vs_linear_and_reference() -> None:
     print(f"  MeshMorph.frames            {t_fast:8.3f} s")
     print(f"  numpy linear blend (GEMM)   {t_blend:8.3f} s   ratio frames / blend = "
           f"{t_fast / t_blend:.2f}")
-    print(f"  frames, numpy only          {t_compact:8.3f} s   ratio numpy / blend = "
-          f"{t_compact / t_blend:.2f}")
     print(f"  reference (full arrays)     {t_ref:8.3f} s   ratio reference / frames = "
           f"{t_ref / t_fast:.1f}   (max relative difference {err:.1e})")
 

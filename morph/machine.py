@@ -3,11 +3,20 @@ caches)."""
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import os
 
 from .errors import ResourceError
 
-__all__ = ["available_cores", "physical_memory", "check_memory", "MEMORY_SHARE", "format_bytes"]
+__all__ = ["available_cores", "physical_memory", "check_memory", "MEMORY_SHARE", "format_bytes",
+           "blas_threads", "FRAME_BLAS_THREADS"]
+
+#: BLAS threads for the frame products. One: the products (N x 13 by 13 x 3F, or a blend's
+#: F x K by K x 3N) are memory-bound, and two morph processes side by side (--jobs, Dask
+#: workers, a user's batch script) each with OpenBLAS's thread per core took 2.1x as long as
+#: one alone; with one thread each, 1.06x (benchmarks/RESULTS.md, "Threads").
+FRAME_BLAS_THREADS = 1
 
 #: Work estimated to need more than this share of the physical memory is refused up front.
 MEMORY_SHARE = 0.5
@@ -56,3 +65,23 @@ def check_memory(nbytes: float, what: str, hint: str) -> None:
         raise ResourceError(f"{what} would need about {format_bytes(nbytes)} of memory, more "
                             f"than {MEMORY_SHARE:.0%} of this machine's "
                             f"{format_bytes(physical_memory())}; {hint}")
+
+
+@functools.cache
+def _thread_pools():
+    from threadpoolctl import ThreadpoolController
+
+    return ThreadpoolController()
+
+
+@contextlib.contextmanager
+def blas_threads(n: int = FRAME_BLAS_THREADS):
+    """Limit the BLAS libraries' threads to ``n`` inside the block (threadpoolctl; about 30 us
+    to enter and leave), and restore them after.
+
+    Parameters
+    ----------
+    n : int, default: FRAME_BLAS_THREADS
+    """
+    with _thread_pools().limit(limits=n, user_api="blas"):
+        yield

@@ -74,131 +74,41 @@ def test_vertex_trajectories_are_c1(keyframe_set, method, closed, timing):
         assert velocity_jump(m, t) <= 1e-5, t
 
 
-@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
-def test_frame_paths_agree(generated, monkeypatch, closed):
-    """The three ways to multiply out frames agree with each other and with the full-array
-    oracle, in float64 and float32, for sorted and shuffled times: each segment's expanded
-    basis (one GEMM), its compact basis (one product per frame), and the compiled kernel."""
-    from morph.morphs import basis_kernel, segments
-
-    m = MeshMorph(*generated, closed=closed)
-    ts = np.linspace(m.times[0], m.times[-1], 61)
-    shuffled = np.random.default_rng(3).permutation(ts)
-    reference = m.reference_frames(ts)
-    expanded = m.frames(ts)
-    assert m.segments._expanded  # some segment had enough frames for its expanded basis
-    np.testing.assert_allclose(expanded, reference, atol=1e-12)
-    results = {"expanded": (expanded, m.frames(shuffled), m.frames(ts, dtype=np.float32))}
-    monkeypatch.setattr(segments.SegmentSpans, "EXPANDED_SEGMENT_BYTES", 0)
-    m2 = MeshMorph(*generated, closed=closed)
-    results["compact"] = (m2.frames(ts), m2.frames(shuffled), m2.frames(ts, dtype=np.float32))
-    assert not m2.segments._expanded
-    assert basis_kernel.kernel_available()
-    monkeypatch.setattr(basis_kernel, "KERNEL_MIN_VERTEX_FRAMES", 1)
-    m3 = MeshMorph(*generated, closed=closed)
-    results["kernel"] = (m3.frames(ts), m3.frames(shuffled), m3.frames(ts, dtype=np.float32))
-    assert not m3.segments._expanded
-    order = np.argsort(shuffled)
-    for name, (f64, mixed, f32) in results.items():
-        np.testing.assert_allclose(f64, reference, atol=1e-12, err_msg=name)
-        np.testing.assert_allclose(mixed[order], reference, atol=1e-12, err_msg=name)
-        assert f32.dtype == np.float32
-        np.testing.assert_allclose(f32, reference, atol=1e-5, err_msg=name)
-    np.testing.assert_allclose(m3.frame(ts[7]), reference[7], atol=1e-12)
-
-
 @pytest.mark.parametrize("method", SHAPE_METHODS)
 @pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
-def test_compiled_coefficients_equal_numpy(keyframe_set, method, closed, monkeypatch):
-    """The compiled shape coefficients (geodesic de Casteljau in each segment's span, Newton
-    polar factors) equal the vectorised numpy ones to rounding, for every curve method (cubic
-    and geodesic segments), at shuffled times including the knots; and a large call gives
-    the oracle's frames through them."""
-    from morph.curves import segment_index
-    from morph.morphs import basis_kernel
-    from morph.morphs.coefficient_kernel import shape_coefficients
-
-    keys, faces = keyframe_set
-    m = MeshMorph(keys, faces, method=method, closed=closed)
-    seg = m.segments
-    rng = np.random.default_rng(5)
-    ts = rng.permutation(np.concatenate([m.times, rng.uniform(m.times[0], m.times[-1], 50)]))
-    idx, s = segment_index(m.times, m.closed, ts)
-    numpy_z = seg.coefficients(idx, s)  # a small call: numpy
-    z = shape_coefficients(seg.grams, seg.reference_cross, seg.first_logs, seg.first_angles,
-                           seg.degrees, seg.reference_degrees, idx, s)
-    assert z is not None
-    np.testing.assert_allclose(z, numpy_z, atol=1e-13, rtol=0)
-    monkeypatch.setattr(basis_kernel, "KERNEL_MIN_VERTEX_FRAMES", 1)
-    np.testing.assert_allclose(m.frames(ts), m.reference_frames(ts),
-                               atol=1e-10 * np.abs(np.stack(keys)).max(), rtol=0)
-
-
-@pytest.mark.parametrize("method", SHAPE_METHODS)
-@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
-def test_compiled_pose_equals_numpy(generated, method, closed):
-    """The compiled pose (Bernstein sums of the log-size and centroid, slerp de Casteljau of
-    the orientation) equals the numpy closed forms to rounding, knots included."""
-    from morph.curves import segment_index
-    from morph.morphs.pose_kernel import evaluate_pose
-
+def test_frames_equal_the_full_array_oracle(generated, method, closed):
+    """frames() (each segment's frames one GEMM on its local span) equals the straightforward
+    evaluation on full vertex arrays, in float64 and float32, for sorted times, shuffled
+    times (runs of one frame per segment), the knots, and one frame at a time."""
     m = MeshMorph(*generated, method=method, closed=closed)
-    rng = np.random.default_rng(6)
-    ts = rng.permutation(np.concatenate([m.times, rng.uniform(m.times[0], m.times[-1], 40)]))
-    idx, s = segment_index(m.times, m.closed, ts)
-    for numpy_part, compiled_part in zip(m._pose(idx, s), evaluate_pose(m._pose_tables, idx, s),
-                                         strict=True):
-        np.testing.assert_allclose(compiled_part, numpy_part, atol=1e-14, rtol=0)
+    rng = np.random.default_rng(3)
+    ts = np.concatenate([m.times, np.linspace(m.times[0], m.times[-1], 61)])
+    shuffled = rng.permutation(ts)
+    reference = m.reference_frames(ts)
+    scale = np.abs(reference).max()
+    np.testing.assert_allclose(m.frames(ts), reference, atol=1e-12 * scale, rtol=0)
+    order = np.argsort(shuffled)
+    np.testing.assert_allclose(m.frames(shuffled)[order], m.frames(np.sort(shuffled)),
+                               atol=1e-13 * scale, rtol=0)
+    f32 = m.frames(ts, dtype=np.float32)
+    assert f32.dtype == np.float32
+    np.testing.assert_allclose(f32, reference, atol=1e-5 * scale, rtol=0)
+    np.testing.assert_allclose(m.frame(ts[7]), reference[7], atol=1e-12 * scale, rtol=0)
+    np.testing.assert_allclose(list(m.iter_frames(ts, chunk=5)), reference,
+                               atol=1e-12 * scale, rtol=0)
 
 
-def test_compiled_polar_factor_and_its_limits():
-    """The compiled Newton polar factor equals the SVD's U V^T on random matrices of SO(3)'s
-    side; it declines (so numpy's SVD decides) reflections, rank-deficient and zero ones."""
-    from morph.manifolds import kabsch_from_cross
-    from morph.morphs import coefficient_kernel
-
-    coefficient_kernel._kernel()  # compiles the helpers in place
-    rng = np.random.default_rng(2)
-    r = np.empty((3, 3))
-    for _ in range(200):
-        c = Rotation.random(random_state=rng).as_matrix() @ np.diag(rng.uniform(0.05, 3, 3))
-        c = c @ Rotation.random(random_state=rng).as_matrix()
-        assert coefficient_kernel._polar(c, r)
-        np.testing.assert_allclose(r, kabsch_from_cross(c)[0], atol=1e-13)
-    for c in (np.diag([1.0, 1.0, -1.0]), np.diag([1.0, 1.0, 0.0]), np.zeros((3, 3))):
-        assert not coefficient_kernel._polar(c, r)
-
-
-def test_cut_locus_falls_back_to_numpy(generated, monkeypatch):
-    """Where the compiled coefficients decline a frame, the call is done by numpy: the same
-    frames (and numpy's errors where there are any)."""
-    from morph.morphs import basis_kernel, segments
-
+def test_frames_are_a_view_that_behaves_as_an_array(generated):
+    """The (F, N, 3) frames are a strided view of one (3F, N) product: indexing, copying and
+    writing behave as for any array, and a frame is the same as its contiguous copy."""
     m = MeshMorph(*generated)
-    ts = np.linspace(m.times[0], m.times[-1], 17)
-    expect = m.frames(ts)
-    monkeypatch.setattr(basis_kernel, "KERNEL_MIN_VERTEX_FRAMES", 1)
-    monkeypatch.setattr(segments, "shape_coefficients", lambda *args: None)
-    np.testing.assert_allclose(m.frames(ts), expect, atol=1e-12)
-
-
-def test_kernel_threads_split_frames(monkeypatch):
-    """basis_products on several threads writes every frame as one thread does, and equals
-    the products done by numpy (random bases, their last row ones, segments and coefficients)."""
-    from morph.morphs import basis_kernel
-
-    rng = np.random.default_rng(0)
-    bases = rng.standard_normal((3, basis_kernel.ROWS, 501))
-    bases[:, -1] = 1.0
-    idx = rng.integers(0, 3, 37)
-    coef = rng.standard_normal((37, basis_kernel.ROWS, 3))
-    expect = np.einsum("fcn,fca->fna", bases[idx], coef)
-    monkeypatch.setattr(basis_kernel, "THREAD_MIN_VERTICES", 1)
-    for cores in (1, 2, 5):
-        monkeypatch.setattr(basis_kernel, "available_cores", lambda c=cores: c)
-        for dtype, tol in ((np.float64, 1e-12), (np.float32, 1e-5)):
-            out = basis_kernel.basis_products(bases, idx, coef, np.empty((37, 501, 3), dtype))
-            np.testing.assert_allclose(out, expect, atol=tol, rtol=tol)
+    fr = m.frames(m.sample_times(9))
+    assert fr.shape == (9, m.n_vertices, 3)
+    dense = np.ascontiguousarray(fr)
+    np.testing.assert_array_equal(dense, fr)
+    np.testing.assert_allclose(fr[4], m.frame(m.sample_times(9)[4]), atol=1e-14, rtol=1e-13)
+    fr[0] += 1.0  # writable, and only that frame changes
+    np.testing.assert_array_equal(fr[1:], dense[1:])
 
 
 def test_linear_baseline_is_not_c1(generated):

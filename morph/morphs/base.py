@@ -29,7 +29,7 @@ from ..geometry.texture import TextureCoordinates
 from ..geometry.weights import vertex_weights
 from ..io.inputs import as_float_array
 from ..io.meshes import keyframe_has_normals, keyframe_texture, load_keyframes
-from ..machine import check_memory
+from ..machine import blas_threads, check_memory
 from ..manifolds import KendallShapes, Manifold
 from ..types import ArrayLike, MeshLike, Weights
 
@@ -192,10 +192,14 @@ class KeyframeMorph:
         return ts
 
     def frames(self, ts: ArrayLike, dtype: DTypeLike = np.float64) -> np.ndarray:
-        """Vertices of the frames at times ts, shape (len(ts), N, 3), in one matrix product.
+        """Vertices of the frames at times ts, shape (len(ts), N, 3).
 
         ``dtype``: float64 (default) or float32. An empty ``ts`` gives an empty array. For more
-        frames than fit in memory use :meth:`iter_frames`.
+        frames than fit in memory use :meth:`iter_frames`. The result may be a strided view
+        (the Kendall morph's frames of one product, see
+        :meth:`~morph.morphs.segments.SegmentSpans.vertices`); ``np.ascontiguousarray`` makes a
+        dense copy where one is needed. The products run on one BLAS thread
+        (:data:`~morph.machine.FRAME_BLAS_THREADS`).
         """
         ts = self.check_ts(ts)
         dtype = _check_dtype(dtype)
@@ -204,7 +208,8 @@ class KeyframeMorph:
         check_memory(len(ts) * self.n_vertices * 3 * dtype.itemsize,
                      f"{len(ts):,} frames of {self.n_vertices:,} vertices",
                      "use iter_frames to stream them")
-        return self._compute_frames(ts, dtype)
+        with blas_threads():  # memory-bound products: more threads only contend (machine.py)
+            return self._compute_frames(ts, dtype)
 
     def _compute_frames(self, ts: np.ndarray, dtype: np.dtype) -> np.ndarray:
         """Frames at checked times (F, N, 3) in ``dtype``: what each morph provides."""

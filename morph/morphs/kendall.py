@@ -21,8 +21,8 @@ curves are built on full (N, 3) pre-shapes, each knot velocity from a bounded ba
 neighbouring keyframes (:func:`~morph.curves.velocities.development_counts`): linear in K and N.
 Evaluation: every point of a segment lies in the span of that segment's control points, so each
 segment is evaluated on 12 × 3 coefficients with a 12 × 12 Gram and its frames are its
-(N × 13) basis times them (:class:`~morph.morphs.segments.SegmentSpans`; compiled kernels for
-large calls): the cost of a frame does not depend on K. :meth:`KendallMorph.reference_frames` is
+(N × 13) basis times them, one GEMM per segment (:class:`~morph.morphs.segments.SegmentSpans`):
+the cost of a frame does not depend on K. :meth:`KendallMorph.reference_frames` is
 the straightforward evaluation on full vertex arrays; the tests check that both agree.
 """
 
@@ -74,7 +74,6 @@ class KendallMorph(PosedMorph):
     """
 
     space = "kendall"
-    compiled_pose = True
 
     def _build_shape(self) -> None:
         """The Kendall space's curves: the shape curve and its gauge reference (kept segment

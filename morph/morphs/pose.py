@@ -21,8 +21,6 @@ from ..errors import CutLocusError, InvalidInputError, KeyframeError
 from ..manifolds import SO3, Euclidean, KendallShapes
 from ..types import ArrayLike, MeshLike, Weights
 from .base import KeyframeMorph, check_excursion, warn_input
-from .basis_kernel import use_kernel
-from .pose_kernel import PoseTables, evaluate_pose
 
 __all__ = ["PosedMorph", "POSES", "align_in_sequence", "MAX_EXCURSION"]
 
@@ -85,8 +83,6 @@ class PosedMorph(KeyframeMorph):
 
     #: The space's name (MeshMorph's ``space=``).
     space: str = ""
-    #: Whether large calls may evaluate the pose compiled (the Kendall frames' kernels).
-    compiled_pose: bool = False
 
     def __init__(self, keyframes: Sequence[MeshLike], faces: ArrayLike | None = None, *,
                  times: ArrayLike | None = None, method: str = "optimal", closed: bool = False,
@@ -157,8 +153,6 @@ class PosedMorph(KeyframeMorph):
 
     def _pose(self, idx: np.ndarray, s: np.ndarray):
         f = len(idx)
-        if self.pose == "interpolate" and self.compiled_pose and use_kernel(self.n_vertices, f):
-            return evaluate_pose(self._pose_tables, idx, s)
         log_size, orientation, centroid = self._pose_evaluators
         size = np.ones(f) if log_size is None else np.exp(log_size.at(idx, s)[:, 0])
         if self.pose == "interpolate":
@@ -175,11 +169,6 @@ class PosedMorph(KeyframeMorph):
             return log_size, None, None
         return (log_size, QuaternionCurve(self.orientation_curve),
                 BernsteinCurve(self.centroid_curve))
-
-    @cached_property
-    def _pose_tables(self) -> PoseTables:
-        """The pose curves as arrays for the compiled evaluation of large calls."""
-        return PoseTables(*self._pose_evaluators)
 
     def __repr__(self) -> str:
         k, n, _ = self.keyframes.shape

@@ -12,8 +12,9 @@ numbers of keyframes and vertices, and the frames of all segments go through one
 Casteljau (one Gram per frame). The gauge fix of :mod:`morph.morphs.mesh_morph` (turning each point
 onto the reference curve) needs only the cross products with the reference segment's control points,
 H = [B_c^T M R_e], also 12 × 12. A frame's vertices are the segment's (N × 13) basis (control points
-and a column of ones) times its coefficients and offset. Large calls do both parts in compiled code
-(:mod:`morph.morphs.coefficient_kernel`, :mod:`morph.morphs.basis_kernel`), smaller ones in numpy.
+and a column of ones) times its (13 × 3) coefficients and offset; the frames of one segment are one
+GEMM, their coefficients (3F × 13) times the basis, written into a (3F, N) array that is handed
+out as an (F, N, 3) view (:meth:`SegmentSpans.vertices`).
 
 This is what makes the cost of a frame independent of the number of keyframes K (a span of all
 keyframes costs O(K) per vertex and O(K^2) per step).
@@ -21,18 +22,16 @@ keyframes costs O(K) per vertex and O(K^2) per step).
 
 from __future__ import annotations
 
-from collections import OrderedDict
-
 import numpy as np
 
 from ..curves import PiecewiseBezier, bernstein, de_casteljau_batch
-from ..machine import physical_memory
 from ..manifolds import KeyframeSpan, rotation_from_cross
 from ..manifolds.base import sinc
-from .basis_kernel import ROWS, basis_products, use_kernel
-from .coefficient_kernel import shape_coefficients
 
-__all__ = ["SegmentSpans", "BLOCKS"]
+__all__ = ["SegmentSpans", "BLOCKS", "ROWS"]
+
+#: Rows of a segment basis: three per control point of a cubic, then the ones of the offset.
+ROWS = 13
 
 #: Control points of a cubic segment: the most any segment has (12 coefficient rows; a basis
 #: has one more, the ones).
@@ -70,16 +69,6 @@ class SegmentSpans:
         B^T M B and B^T M R per segment, zero-padded to four blocks.
     """
 
-    #: Bytes of Kronecker-expanded bases kept (least recently used dropped first): at most
-    #: 64 MiB and a sixty-fourth of the machine's memory. Only small meshes use them: a
-    #: segment's is ~936 bytes per vertex, and at most EXPANDED_SEGMENT_BYTES.
-    EXPANDED_CACHE_BYTES = min(2**26, physical_memory() // 64)
-    EXPANDED_SEGMENT_BYTES = 2**24
-    #: From this many frames of one segment on (in a call below the kernel's size), they come
-    #: from one GEMM with the segment's Kronecker-expanded basis (else one small product per
-    #: frame).
-    EXPANDED_MIN_FRAMES = 12
-
     def __init__(self, shape_curve: PiecewiseBezier, reference_curve: PiecewiseBezier,
                  weights: np.ndarray):
         self.times, self.closed = shape_curve.times, shape_curve.closed
@@ -100,7 +89,7 @@ class SegmentSpans:
             self.grams[k, :nb, :nb] = weighted @ basis.T
             ref = r.transpose(1, 0, 2).reshape(n, -1)
             self.reference_cross[k, :nb, : ref.shape[1]] = weighted @ ref
-        self._expanded: OrderedDict = OrderedDict()
+        self._float32_bases: np.ndarray | None = None
         # De Casteljau's first level runs along the geodesics between consecutive control
         # points, which do not depend on s: their Logs (coefficients) are computed once.
         self.first_logs = np.zeros((n_seg, BLOCKS - 1, _COEF_ROWS, 3))
@@ -124,18 +113,9 @@ class SegmentSpans:
     def coefficients(self, idx: np.ndarray, s: np.ndarray) -> np.ndarray:
         """Gauge-fixed coefficients Z (F, 12, 3) of the shape curve at segments idx and local
         parameters s (:func:`~morph.curves.segment_index`): the pre-shape of frame f is
-        ``bases[idx[f], :12].T @ Z[f]`` (rows past 3 (d + 1) are zero in both).
-
-        Calls that multiply out through the compiled kernel compute these compiled too
-        (:mod:`morph.morphs.coefficient_kernel`, the same arithmetic), unless a de Casteljau
-        alignment is not unique: numpy then raises the error that names it.
+        ``bases[idx[f], :12].T @ Z[f]`` (rows past 3 (d + 1) are zero in both). Vectorised over
+        the frames: a few dozen array operations on (F, 12, 3) arrays whatever N is.
         """
-        if use_kernel(self.n_vertices, len(s)):
-            z = shape_coefficients(self.grams, self.reference_cross, self.first_logs,
-                                   self.first_angles, self.degrees, self.reference_degrees,
-                                   idx, s)
-            if z is not None:
-                return z
         z = np.empty((len(s), _COEF_ROWS, 3))
         deg = self.degrees[idx]
         for d in np.unique(deg):
@@ -163,54 +143,25 @@ class SegmentSpans:
 
         b : (F, 12, 3) coefficients (zero below a segment's rows), offset : (F, 3).
 
-        Large calls (:func:`~morph.morphs.basis_kernel.use_kernel`) go through the compiled
-        kernel of :mod:`morph.morphs.basis_kernel`, all frames at once. Smaller ones through
-        numpy: the frames of one segment from one GEMM with its Kronecker-expanded basis (small
-        meshes, cached), else one small product per frame.
+        Each run of consecutive frames in one segment is one GEMM: the run's coefficients
+        (3G × 13, a frame's three coordinates as rows) times the segment's basis (13 × N),
+        written straight into its rows of a (3F, N) array. The frames are that array's
+        (F, N, 3) view (strides (24 N, 8, 8 N) in float64; each frame one contiguous block):
+        no BLAS product writes the (F, N, 3) layout itself with fewer than 3 times the
+        multiply-adds (the Kronecker-expanded basis), and a transposing copy costs more than
+        the product (``benchmarks/RESULTS.md``, "Frames").
         """
-        n = self.n_vertices
-        f = len(idx)
-        out = np.empty((f, n, 3), dtype=dtype)
-        coef = np.concatenate([b, offset[:, None, :]], axis=1)
-        if use_kernel(n, f):
-            return basis_products(self.bases, idx, coef, out)
-        coef = coef.astype(dtype, copy=False)
-        order = np.argsort(idx, kind="stable")
-        bounds = np.flatnonzero(np.diff(idx[order])) + 1
-        for group in np.split(order, bounds):
-            if group.size == 0:
-                continue
-            k = int(idx[group[0]])
-            if (len(group) >= self.EXPANDED_MIN_FRAMES
-                    and self._expanded_bytes(dtype) <= self.EXPANDED_SEGMENT_BYTES):
-                flat = coef[group].reshape(len(group), -1)
-                first = int(group[0])
-                if group[-1] - first + 1 == len(group):  # consecutive frames: straight into out
-                    np.matmul(flat, self._expanded_basis(k, dtype),
-                              out=out[first : first + len(group)].reshape(len(group), 3 * n))
-                else:
-                    out[group] = (flat @ self._expanded_basis(k, dtype)).reshape(-1, n, 3)
-            else:  # one small product per frame, offset included, written in place
-                basis = self.bases[k].astype(dtype, copy=False).T
-                for i in group:
-                    np.matmul(basis, coef[i], out=out[i])
-        return out
+        n, f = self.n_vertices, len(idx)
+        coef = np.concatenate([b, offset[:, None, :]], axis=1).astype(dtype, copy=False)
+        bases = self.bases if dtype == np.float64 else self._bases_float32()
+        out = np.empty((3 * f, n), dtype=dtype)
+        starts = np.flatnonzero(np.diff(idx, prepend=-1))
+        for a, e in zip(starts, np.r_[starts[1:], f], strict=True):
+            rows = coef[a:e].transpose(0, 2, 1).reshape(3 * (e - a), ROWS)
+            np.matmul(rows, bases[idx[a]], out=out[3 * a : 3 * e])
+        return out.reshape(f, 3, n).transpose(0, 2, 1)
 
-    def _expanded_bytes(self, dtype: np.dtype) -> int:
-        return 3 * ROWS * 3 * self.n_vertices * np.dtype(dtype).itemsize
-
-    def _expanded_basis(self, k: int, dtype: np.dtype) -> np.ndarray:
-        """Segment k's basis Kronecker-expanded, E[(c, j), (n, i)] = bases[k, c, n] δ_ij: a
-        whole frame is its coefficients (13 × 3, flattened) times it."""
-        key = (k, np.dtype(dtype))
-        if key in self._expanded:
-            self._expanded.move_to_end(key)
-            return self._expanded[key]
-        n = self.n_vertices
-        expanded = np.zeros((ROWS, 3, n, 3), dtype=dtype)
-        for i in range(3):
-            expanded[:, i, :, i] = self.bases[k]
-        self._expanded[key] = matrix = expanded.reshape(3 * ROWS, 3 * n)
-        while sum(m.nbytes for m in self._expanded.values()) > self.EXPANDED_CACHE_BYTES:
-            self._expanded.popitem(last=False)
-        return matrix
+    def _bases_float32(self) -> np.ndarray:
+        if self._float32_bases is None:
+            self._float32_bases = self.bases.astype(np.float32)
+        return self._float32_bases
