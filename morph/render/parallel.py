@@ -201,7 +201,8 @@ async def _probe_scheduler(scheduler: str, timeout: float) -> None:
     scheduler; each step within ``timeout``."""
     from distributed.comm import connect
 
-    comm = await asyncio.wait_for(connect(scheduler, timeout=timeout), timeout)
+    connect_within = min(CONNECT_TIMEOUT, timeout)  # a refused port is retried until then
+    comm = await asyncio.wait_for(connect(scheduler, timeout=connect_within), timeout)
     try:
         await asyncio.wait_for(comm.write({"op": "identity", "reply": True}), timeout)
         reply = await asyncio.wait_for(comm.read(), timeout)
