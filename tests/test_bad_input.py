@@ -169,6 +169,7 @@ def test_frames_named_like_ours_without_marker_are_foreign(sandbox, capsys):
         assert (out / f"frame-{i:04d}.png").read_bytes() == b"user frame %d" % i
 
 
+@pytest.mark.slow
 def test_concurrent_runs_into_one_folder_never_report_a_false_success(sandbox):
     """Two runs writing PNG frames into the same folder at once: every run that reports
     success left its own complete sequence (the later one fails, or ran after)."""
@@ -328,6 +329,7 @@ def _limited(limit_bytes: int):
     return preexec
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["a.mp4", "a.gif", "a.glb", "a.usdc"])
 def test_disk_full_keeps_the_old_file(sandbox, name):
     root, work, keys = sandbox
@@ -345,6 +347,7 @@ def test_disk_full_keeps_the_old_file(sandbox, name):
     assert not temporaries(root)
 
 
+@pytest.mark.slow
 def test_two_concurrent_runs_do_not_clash(sandbox):
     root, work, keys = sandbox
     out = root / "same.gif"
@@ -359,6 +362,7 @@ def test_two_concurrent_runs_do_not_clash(sandbox):
     assert not temporaries(root)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("sig", "code"), [(signal.SIGTERM, 143), (signal.SIGHUP, 129),
                                            (signal.SIGINT, 130)])
 @pytest.mark.parametrize("name", ["a.mp4", "frames"])
@@ -387,6 +391,7 @@ def test_broken_pipe_is_quiet(sandbox):
     assert result.stderr == ""
 
 
+@pytest.mark.slow
 def test_successful_run_prints_nothing_on_stderr(sandbox):
     root, work, keys = sandbox
     for args in (["animate", "-o", str(root / "a.mp4"), "--frames", "3", *TINY],

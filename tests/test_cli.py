@@ -188,6 +188,7 @@ def test_progress_bar_only_on_a_terminal(tmp_path, capsys):
     assert "wrote" in captured.out
 
 
+@pytest.mark.slow
 def test_demo_from_the_installed_command(tmp_path):
     exe = Path(sys.executable).with_name("morph")
     out = tmp_path / "demo.gif"

@@ -50,10 +50,21 @@ def rel(a, b):
     return np.abs(a - b).max() / np.abs(b - b.mean(axis=0)).max()
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+def test_keyframes_are_reproduced_in_world_coordinates(keyframe_set, closed):
+    """Every set, open and closed, with the default method (the other methods' curves
+    interpolate by the same code path: test_every_method_reproduces_the_keyframes)."""
+    _check_keyframes_reproduced(*keyframe_set, "optimal", closed)
+
+
 @pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
-def test_keyframes_are_reproduced_in_world_coordinates(keyframe_set, method, closed):
-    keys, faces = keyframe_set
+def test_every_method_reproduces_the_keyframes(generated, method, closed):
+    _check_keyframes_reproduced(*generated, method, closed)
+
+
+def _check_keyframes_reproduced(keys, faces, method: str, closed: bool) -> None:
     times = np.cumsum(np.r_[0.0, np.linspace(0.6, 1.7, len(keys) - 1 + closed)])
     try:
         m = MeshMorph(keys, faces, times=times, method=method, closed=closed,
@@ -232,8 +243,10 @@ def test_deformation_space_errors(generated):
     assert "space='deformation'" in repr(m)
 
 
-@pytest.mark.parametrize("method", METHODS)
-@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+@pytest.mark.slow
+@pytest.mark.parametrize(("method", "closed"), [("optimal", False), ("alpha", True),
+                                                ("geodesic", False), ("optimal", True)],
+                         ids=["optimal-open", "alpha-closed", "geodesic-open", "optimal-closed"])
 def test_fast_curve_evaluations_equal_the_generic_ones(method, closed):
     """Slerp de Casteljau on quaternions and the Bernstein form: the same curves as geodesic
     de Casteljau on SO(3)^F and SPD(3)^F; the normalised quaternion form agrees at the knots to

@@ -150,6 +150,7 @@ def _limited_memory(limit: int):
     ("labels.nts", "1 100000000L 6 0\na b c\n", "fields), the file holds"),
     ("curve.tps", "LM=3\n1 2\n3 4\n5 6\nPOINTS=999999999\n", "curve points declared"),
 ])
+@pytest.mark.slow
 def test_tiny_files_declaring_huge_counts_fail_fast(tmp_path, name, content, expected):
     path = tmp_path / name
     path.write_text(content)
@@ -337,6 +338,7 @@ def _listener(answer: bytes | None):
     return server.getsockname()[1], close
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("answer", [None, b"HTTP/1.0 200 OK\r\n\r\nhello\r\n"])
 def test_scheduler_handshake_is_bounded_against_services_that_are_not_dask(answer):
     pytest.importorskip("distributed")
@@ -450,6 +452,7 @@ def test_a_signal_whose_exception_was_swallowed_still_stops_the_run(tmp_path, ca
 
 
 # -- 6. no crash without a display --------------------------------------------------------------
+@pytest.mark.slow
 def test_view_with_a_display_that_does_not_answer_gives_one_line(tmp_path):
     keys = keyframes(tmp_path)
     port, close = _listener(None)

@@ -321,3 +321,43 @@ def test_one_frame_at_a_time_equals_the_batch(generated):
     batch = m.frames(ts)
     np.testing.assert_allclose(np.stack([m.frame(t) for t in ts]), batch, atol=1e-12)
     np.testing.assert_allclose(m.frames(ts[:3], dtype=np.float32), batch[:3], atol=1e-5)
+
+
+@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
+def test_pose_curves_against_scipy(generated, closed):
+    """The pose curves against independent oracles built from the keyframes alone: the
+    weighted centroid and log-size curves of method "optimal" are scipy's natural (periodic)
+    cubic splines, method "geodesic" gives np.interp and scipy's Slerp of the orientations,
+    and the orientations at the keyframes are scipy's weighted Kabsch (align_vectors) chain."""
+    from scipy.interpolate import CubicSpline
+    from scipy.spatial.transform import Slerp
+
+    keys, faces = generated
+    times = np.array([0.0, 0.7, 1.5, 2.0, 3.1][: len(keys) + closed])
+    dense = np.linspace(times[0], times[-1], 97)
+    for method in ("optimal", "geodesic"):
+        m = MeshMorph(keys, faces, times=times, method=method, closed=closed)
+        w = m.weights
+        x = np.stack(keys)
+        c = np.einsum("n,knd->kd", w, x)
+        s = np.sqrt(np.einsum("n,knd->k", w, (x - c[:, None]) ** 2))
+        if closed:
+            c, s = np.vstack([c, c[:1]]), np.r_[s, s[:1]]
+        size, rot, centre = m.pose_at(dense)
+        if method == "optimal":
+            bc = "periodic" if closed else "natural"
+            expect_c = CubicSpline(times, c, bc_type=bc)(dense)
+            expect_s = np.exp(CubicSpline(times, np.log(s), bc_type=bc)(dense))
+        else:
+            expect_c = np.stack([np.interp(dense, times, c[:, i]) for i in range(3)], axis=1)
+            expect_s = np.exp(np.interp(dense, times, np.log(s)))
+        np.testing.assert_allclose(centre, expect_c, atol=1e-12 * np.abs(c).max() + 1e-14)
+        np.testing.assert_allclose(size, expect_s, rtol=1e-12)
+        knots = m.pose_at(times)[1]
+        z = (x - np.einsum("n,knd->kd", w, x)[:, None]) / s[: len(x), None, None]
+        for j in range(1, len(x)):
+            r, _ = Rotation.align_vectors(z[j - 1], z[j], weights=w)
+            np.testing.assert_allclose(knots[j - 1].T @ knots[j], r.as_matrix(), atol=1e-9)
+        if method == "geodesic":
+            slerp = Slerp(times, Rotation.from_matrix(knots))
+            np.testing.assert_allclose(rot, slerp(dense).as_matrix(), atol=1e-12)

@@ -36,6 +36,7 @@ def test_python_blocks_run(clone_dir):
     assert (clone_dir / "tube.gif").exists()
 
 
+@pytest.mark.slow
 def test_shell_examples_run(clone_dir):
     commands = [line for block in blocks("sh") for line in block.splitlines()
                 if line.startswith("morph ")]

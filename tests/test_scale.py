@@ -130,6 +130,7 @@ def test_jobs_errors(tmp_path, tube_morph, capsys, monkeypatch):
     assert not [p for p in os.listdir(tmp_path) if p.startswith(TMP_PREFIX)]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("sig", "code"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_signals_stop_every_worker(tmp_path, sig, code):
     keys, faces = _walk(3)
@@ -190,6 +191,7 @@ def test_distances_and_mean_on_a_cluster_equal_the_local_ones(threaded_client):
         frechet_mean(shapes, client=threaded_client, block=0)
 
 
+@pytest.mark.slow
 def test_render_on_a_dask_cluster_is_bit_identical(tmp_path, tube_morph):
     distributed = pytest.importorskip("distributed")
     style = RenderStyle(size=(96, 64))
