@@ -85,7 +85,8 @@ def test_optimal_closed_is_the_periodic_cubic_spline(timing):
 
 
 def test_manint_data_matches_cubic_spline():
-    """The R^2 data of Gousenbourger's toolbox (NOTES section 2)."""
+    """The R^2 data of Gousenbourger's MATLAB toolbox (manint, ``cp_interp.m``): its linear
+    system gives the natural cubic spline."""
     p = np.array([[0, 0], [1, 0], [1, 1], [2, 1], [2, 2], [3, 2.0]])
     c = interpolate(Euclidean(2), p)
     ts = np.linspace(0, 5, 301)

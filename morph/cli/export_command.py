@@ -34,12 +34,11 @@ def _export_frames(args, n_keyframes: int) -> int:
     """Samples of an exported animation: ``--frames``, else ``--duration`` (default one second
     per keyframe interval) at ``--fps``, with both ends for an open morph; checked against
     MAX_FRAMES before anything is built."""
-    if args.frames:
-        n_frames = args.frames
-    else:
-        intervals = n_keyframes - (0 if args.closed else 1)
-        seconds = args.duration or float(max(intervals, 1))
-        n_frames = max(2, round(seconds * args.fps) + (0 if args.closed else 1))
+    from ..export.animation import animation_frame_count
+
+    n_frames = args.frames or animation_frame_count(
+        n_keyframes - (0 if args.closed else 1), args.fps, closed=args.closed,
+        duration=args.duration)
     if n_frames > MAX_FRAMES:
         raise MorphError(f"{n_frames} frames requested, more than {MAX_FRAMES}; ask for fewer "
                          "(--frames, --duration, --fps)")

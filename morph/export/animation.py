@@ -24,9 +24,12 @@ from .gltf import write_gltf
 from .targets import MorphTargets, morph_targets
 from .usd import USD_SUFFIXES, write_usd
 
-__all__ = ["export_morph", "export_animation", "AnimationExport", "ANIMATION_SUFFIXES"]
+__all__ = ["export_morph", "export_animation", "animation_frame_count", "AnimationExport",
+           "ANIMATION_SUFFIXES", "SEQUENCE_FRAMES"]
 
 ANIMATION_SUFFIXES = GLTF_SUFFIXES + USD_SUFFIXES
+#: Frames of an exported mesh sequence when no count is given.
+SEQUENCE_FRAMES = 60
 
 
 @dataclass(frozen=True)
@@ -84,9 +87,8 @@ def export_animation(morph: KeyframeMorph, path: str | os.PathLike, *,
     if not (isinstance(fps, int | float) and np.isfinite(fps) and fps > 0):
         raise InvalidInputError(f"`fps` must be a positive finite number, got {fps!r}")
     if ts is None:
-        intervals = len(morph.times) - 1
-        ts = morph.sample_times(n_frames if n_frames is not None
-                                else max(2, round(intervals * fps) + (0 if morph.closed else 1)))
+        ts = morph.sample_times(n_frames if n_frames is not None else animation_frame_count(
+            len(morph.times) - 1, fps, closed=morph.closed))
     ts = morph.check_ts(ts)
     if suffix in GLTF_SUFFIXES:
         mt = morph_targets(morph, ts, fps, kind=targets, tolerance=tolerance)
@@ -122,6 +124,27 @@ def _generator() -> str:
         return "morph"
 
 
+def animation_frame_count(intervals: int, fps: float, *, closed: bool,
+                          duration: float | None = None) -> int:
+    """Samples of an animation file when no count is given: ``duration`` seconds (default one
+    per keyframe interval) at ``fps``, with both ends for an open morph, at least 2.
+
+    Parameters
+    ----------
+    intervals : int
+        Keyframe intervals (K - 1 open, K closed).
+    fps : float
+    closed : bool
+    duration : float, optional
+
+    Returns
+    -------
+    int
+    """
+    seconds = duration or float(max(intervals, 1))
+    return max(2, round(seconds * fps) + (0 if closed else 1))
+
+
 def export_morph(morph: KeyframeMorph, path: str | os.PathLike, n_frames: int | None = None,
                  ts: ArrayLike | None = None, fmt: str = "ply", *, force: bool = False,
                  **animation) -> list[Path]:
@@ -140,7 +163,7 @@ def export_morph(morph: KeyframeMorph, path: str | os.PathLike, n_frames: int | 
     morph : KeyframeMorph
     path : path
     n_frames : int, optional
-        Default: 60 for a sequence, the animation's own default for a file.
+        Default: SEQUENCE_FRAMES (60) for a sequence, :func:`animation_frame_count` for a file.
     ts : array_like, optional
         The times (instead of ``n_frames``).
     fmt : {"ply", "obj"}, default: "ply"
@@ -167,7 +190,7 @@ def export_morph(morph: KeyframeMorph, path: str | os.PathLike, n_frames: int | 
         raise InvalidInputError(f"{', '.join(animation)}: options of animation files "
                                 f"({', '.join(ANIMATION_SUFFIXES)}) only")
     if ts is None:
-        ts = morph.sample_times(n_frames if n_frames is not None else 60)
+        ts = morph.sample_times(n_frames if n_frames is not None else SEQUENCE_FRAMES)
     return write_sequence(path, morph.iter_frames(ts), morph.faces, fmt=fmt,
                           inputs=morph.source_paths, force=force, texture=morph.texture,
                           normals=morph.has_normals)

@@ -1,4 +1,4 @@
-"""Kendall shapes in the span of a few keyframes: the fast path of the mesh morph.
+"""Kendall shapes in the span of a few configurations: coefficients and a Gram matrix.
 
 Every point that Exp, Log, weighted Kabsch, transport and geodesic de Casteljau produce from
 keyframe pre-shapes P_1..P_K (each N×3) is of the form X = sum_j P_j A_j with 3×3 matrices A_j
@@ -10,7 +10,8 @@ only the Gram matrix G = [P_j^T M P_l] (3K × 3K, computed once):
 
 :class:`KeyframeSpan` is :class:`~morph.manifolds.KendallShapes` with exactly these two products
 swapped in, so the generic interpolation code runs on it unchanged, each step costing O(K^2)
-instead of O(N), and the vertices of all frames come out of one matrix product.
+instead of O(N); the Kendall morph uses it on each segment's own control points
+(:mod:`morph.morphs.segments`).
 """
 
 from __future__ import annotations

@@ -33,12 +33,14 @@ from ..machine import blas_threads, check_memory
 from ..manifolds import KendallShapes, Manifold
 from ..types import ArrayLike, MeshLike, Weights
 
-__all__ = ["KeyframeMorph", "MAX_FRAMES", "WEIGHTS"]
+__all__ = ["KeyframeMorph", "MAX_FRAMES", "WEIGHTS", "DEFAULT_FRAMES", "sample_times"]
 
 #: The most frames one call may ask for (about an hour at 24 fps).
 MAX_FRAMES = 100_000
 #: The named vertex weights of the shape metric (or an array of N non-negative numbers).
 WEIGHTS = ("area", "uniform")
+#: Frames of a rendered or exported morph when no count is given.
+DEFAULT_FRAMES = 72
 
 
 def _check_dtype(dtype) -> np.dtype:
@@ -49,6 +51,29 @@ def _check_dtype(dtype) -> np.dtype:
     if dtype not in (np.dtype(np.float64), np.dtype(np.float32)):
         raise InvalidInputError(f"`dtype` must be float64 or float32, got {dtype}")
     return dtype
+
+
+def sample_times(times: np.ndarray, closed: bool, n_frames: int) -> np.ndarray:
+    """n_frames equally spaced times over knots ``times``: [t_0, t_n] for an open curve, and
+    [t_0, t_n) for a closed one (its last frame would repeat the first).
+
+    Parameters
+    ----------
+    times : ndarray, shape (K,)
+    closed : bool
+    n_frames : int
+        In 1..MAX_FRAMES.
+
+    Returns
+    -------
+    ndarray, shape (n_frames,)
+    """
+    if isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer):
+        raise InvalidInputError(f"the number of frames must be an integer, got {n_frames!r}")
+    if not 1 <= n_frames <= MAX_FRAMES:
+        raise InvalidInputError(
+            f"the number of frames must be in 1..{MAX_FRAMES}, got {n_frames}")
+    return np.linspace(times[0], times[-1], int(n_frames), endpoint=not closed)
 
 
 def warn_input(messages) -> None:
@@ -174,14 +199,8 @@ class KeyframeMorph:
         return self.keyframes.shape[1]
 
     def sample_times(self, n_frames: int) -> np.ndarray:
-        """n_frames equally spaced times over the morph: [t_0, t_n] for an open morph, and
-        [t_0, t_n) for a closed one (its last frame would repeat the first)."""
-        if isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer):
-            raise InvalidInputError(f"the number of frames must be an integer, got {n_frames!r}")
-        if not 1 <= n_frames <= MAX_FRAMES:
-            raise InvalidInputError(
-                f"the number of frames must be in 1..{MAX_FRAMES}, got {n_frames}")
-        return np.linspace(self.times[0], self.times[-1], int(n_frames), endpoint=not self.closed)
+        """n_frames equally spaced times over the morph (see :func:`sample_times`)."""
+        return sample_times(self.times, self.closed, n_frames)
 
     def check_ts(self, ts: ArrayLike) -> np.ndarray:
         """Times as a 1-D float array (a float gives one time); raise on anything else."""

@@ -8,7 +8,7 @@ with c the weighted centroid (a C1 curve in R^3), s the size (a C1 curve of log 
 curve, and Z(t) a pre-shape on the C1 shape curve. All four are built by
 :func:`morph.interpolate` with the same method, through the keyframes' values.
 
-The gauge (NOTES section 8): the shape curve is defined only up to rotation, and geodesic
+The gauge: the shape curve is defined only up to rotation, and geodesic
 de Casteljau with an alignment at each step ends a segment on the next keyframe turned by some
 rotation. So the keyframe pre-shapes are first aligned in sequence (each onto the previous one),
 which gives the SO(3) keyframes O_j (the rotation back to each keyframe's world orientation), and
@@ -40,7 +40,42 @@ from .base import check_excursion
 from .pose import MAX_EXCURSION, WARN_EXCURSION_SIZE, PosedMorph
 from .segments import SegmentSpans
 
-__all__ = ["KendallMorph"]
+__all__ = ["KendallMorph", "gauge_curves"]
+
+
+def gauge_curves(space: KendallShapes, aligned: np.ndarray, curve_through, method: str
+                 ) -> tuple[PiecewiseBezier, PiecewiseBezier]:
+    """The shape curve through the sequentially aligned pre-shapes in ``space``, and the
+    gauge reference through the same pre-shapes in the flat space of their arrays: the C1 curve
+    the shape curve's points are turned onto (the module docstring). The reference is the
+    cubic of method "optimal" unless the shape curve is piecewise geodesic.
+
+    Parameters
+    ----------
+    space : KendallShapes
+    aligned : ndarray, shape (K, k, d)
+    curve_through : callable
+        ``curve_through(points, manifold, method)``: the C1 curve at the keyframe times.
+    method : str
+
+    Returns
+    -------
+    shape, reference : PiecewiseBezier
+
+    Raises
+    ------
+    KeyframeError
+        Consecutive shapes at the maximal distance (no unique geodesic).
+    """
+    try:
+        shape = curve_through(aligned, space, method)
+    except CutLocusError:
+        raise KeyframeError(
+            "two consecutive keyframes are at the maximal shape distance, where the "
+            "shape-space geodesic is not unique; add a keyframe in between") from None
+    reference = curve_through(aligned, Euclidean(*aligned.shape[1:]),
+                              "geodesic" if method == "geodesic" else "optimal")
+    return shape, reference
 
 
 class KendallMorph(PosedMorph):
@@ -79,17 +114,9 @@ class KendallMorph(PosedMorph):
         """The Kendall space's curves: the shape curve and its gauge reference (kept segment
         by segment on local spans, :class:`~morph.morphs.segments.SegmentSpans`), and the
         log-size curve."""
-        n = self.n_vertices
-        full = KendallShapes(n, weights=self.weights)
-        try:
-            shape = self.curve_through(self.aligned_preshapes, full)
-        except CutLocusError:
-            raise KeyframeError(
-                "two consecutive keyframes are at the maximal shape distance, where the "
-                "shape-space geodesic is not unique; add a keyframe in between") from None
-        reference = self.curve_through(
-            self.aligned_preshapes, Euclidean(n, 3),
-            "geodesic" if self.method == "geodesic" else "optimal")
+        full = KendallShapes(self.n_vertices, weights=self.weights)
+        shape, reference = gauge_curves(full, self.aligned_preshapes, self.curve_through,
+                                        self.method)
         self.segments = SegmentSpans(shape, reference, self.weights)
         self.log_size_curve = self.curve_through(np.log(self.sizes)[:, None], Euclidean(1))
         lo, hi = np.log(self.sizes.min()), np.log(self.sizes.max())
@@ -140,9 +167,8 @@ class KendallMorph(PosedMorph):
         ts = self.check_ts(ts)
         n = self.n_vertices
         full = KendallShapes(n, weights=self.weights)
-        shape = self.curve_through(self.aligned_preshapes, full)
-        ref_method = "geodesic" if self.method == "geodesic" else "optimal"
-        reference = self.curve_through(self.aligned_preshapes, Euclidean(n, 3), ref_method)
+        shape, reference = gauge_curves(full, self.aligned_preshapes, self.curve_through,
+                                        self.method)
         out = np.empty((len(ts), n, 3))
         for i in range(0, len(ts), chunk):
             part = ts[i : i + chunk]

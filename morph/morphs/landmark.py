@@ -22,13 +22,14 @@ import numpy as np
 
 from ..curves import METHODS, check_times, interpolate
 from ..errors import InvalidInputError, KeyframeError
-from ..io.inputs import as_float_array
+from ..io.arrays import as_float_array
 from ..io.landmarks import Landmarks, load_landmarks
 from ..machine import check_memory
 from ..manifolds import Euclidean, KendallShapes
 from ..types import ArrayLike
-from .base import MAX_FRAMES
+from .base import sample_times
 from .blend import BLENDS
+from .kendall import gauge_curves
 from .pose import align_in_sequence
 
 __all__ = ["LandmarkMorph"]
@@ -107,11 +108,9 @@ class LandmarkMorph:
                                       method="geodesic" if method == "linear" else "optimal")
         else:
             self._blend = None
-            self._shape = interpolate(self.space, aligned, times=self.times, method=method,
-                                      closed=self.closed)
-            self._reference = interpolate(flat, aligned, times=self.times, closed=self.closed,
-                                          method="geodesic" if method == "geodesic"
-                                          else "optimal")
+            self._shape, self._reference = gauge_curves(
+                self.space, aligned, lambda x, space, how=method: interpolate(
+                    space, x, times=self.times, method=how, closed=self.closed), method)
             self._log_size = interpolate(Euclidean(1), np.log(sizes)[:, None],
                                          times=self.times, method=method, closed=self.closed)
 
@@ -124,13 +123,8 @@ class LandmarkMorph:
         return self.keyframes.shape[2]
 
     def sample_times(self, n_frames: int) -> np.ndarray:
-        """n_frames equally spaced times (a closed morph leaves out the repeated end)."""
-        if isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer) or not (
-                1 <= n_frames <= MAX_FRAMES):
-            raise InvalidInputError(f"the number of frames must be an integer in "
-                                    f"1..{MAX_FRAMES}, got {n_frames!r}")
-        return np.linspace(self.times[0], self.times[-1], int(n_frames),
-                           endpoint=not self.closed)
+        """n_frames equally spaced times (see :func:`~morph.morphs.base.sample_times`)."""
+        return sample_times(self.times, self.closed, n_frames)
 
     def frames(self, ts: ArrayLike) -> np.ndarray:
         """Configurations at times ts, shape (F, k, d)."""

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..morphs.base import KeyframeMorph
+from ..morphs.base import DEFAULT_FRAMES, KeyframeMorph
 from ..morphs.blend import BLENDS
 from ..morphs.landmark import LandmarkMorph
 from ..morphs.mesh_morph import MeshMorph
@@ -273,7 +273,7 @@ def render_morph(
     morph: KeyframeMorph,
     out: str | os.PathLike,
     *,
-    n_frames: int = 72,
+    n_frames: int = DEFAULT_FRAMES,
     fps: float = 24.0,
     compare: KeyframeMorph | None = None,
     camera: Camera | None = None,
@@ -344,7 +344,7 @@ def render_landmarks(
     out: str | os.PathLike,
     *,
     links: np.ndarray | None = None,
-    n_frames: int = 72,
+    n_frames: int = DEFAULT_FRAMES,
     fps: float = 24.0,
     compare: LandmarkMorph | None = None,
     camera: Camera | None = None,
