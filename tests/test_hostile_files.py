@@ -233,7 +233,7 @@ def test_frame_targets_are_exact_and_their_normals_need_no_fit(tmp_path):
     mt = morph_targets(m, ts, 24, kind="frames")
     np.testing.assert_array_equal(mt.weights, np.eye(30))
     np.testing.assert_allclose(mt.base + mt.targets, m.frames(ts), atol=1e-12)
-    assert mt.error < 1e-6 and mt.normal_error < 1e-10
+    assert mt.error < 1e-6 and mt.normal_error < 1e-6  # float32 rounding of the file
 
 
 def test_landmark_frames_beyond_the_memory_raise_resource_error():

@@ -4,7 +4,7 @@ The statistics that are sums over shapes (the Fréchet mean's gradient, the vari
 pairs of shapes (the distance matrix) split into blocks that ``dask.distributed`` workers compute
 independently; the calling process only adds the blocks' results. Connect with
 ``distributed.Client("tcp://scheduler:8786")`` (or ``Client(LocalCluster())`` on one machine) and
-pass the client; dask is an optional dependency (``pip install 'morph[dask]'``).
+pass the client; dask is an optional dependency (``pip install 'morph-shapes[dask]'``).
 """
 
 from __future__ import annotations

@@ -59,13 +59,15 @@ def build_compare(args, morph):
 
 
 def keyframe_inputs(paths, shape_keys=None) -> tuple[list, np.ndarray | None, list[str]]:
-    """The keyframes named on the command line: the files, or one glTF's shape keys (its base
-    mesh and the targets chosen with --shape-keys, default all), with their faces and names."""
-    from ..io.gltf import GLTF_SUFFIXES, load_shape_keys
+    """The keyframes named on the command line: the files; or one glTF's weight animation
+    samples (when it has an animation and no --shape-keys), else its shape keys (its base mesh
+    and the targets chosen with --shape-keys, default all); with their faces and names."""
+    from ..io.gltf import GLTF_SUFFIXES, load_gltf_keyframes, load_shape_keys
 
     paths = list(paths)
     if len(paths) == 1 and Path(paths[0]).suffix.lower() in GLTF_SUFFIXES:
-        vertices, faces, names = load_shape_keys(paths[0], shape_keys)
+        vertices, faces, names = (load_gltf_keyframes(paths[0]) if shape_keys is None
+                                  else load_shape_keys(paths[0], shape_keys))
         names = [f"{Path(paths[0]).name}:{n}" for n in names]
         if shape_keys is None:  # the file itself: the morph then also finds its UVs
             return paths, None, names

@@ -83,6 +83,9 @@ class _Builder:
             self.add(np.zeros((count, 3), np.float32), "VEC3", target=_ARRAY_BUFFER)
             self.accessors.pop()
             self.zero_view = len(self.views) - 1
+            # Several accessors of one primitive share it: glTF then requires the stride
+            # (Khronos validator: MESH_PRIMITIVE_ACCESSOR_WITHOUT_BYTESTRIDE).
+            self.views[self.zero_view]["byteStride"] = 12
         self.accessors.append({"bufferView": self.zero_view, "componentType": _FLOAT,
                                "count": int(count), "type": "VEC3",
                                "min": [0.0, 0.0, 0.0], "max": [0.0, 0.0, 0.0]})

@@ -4,8 +4,10 @@ What glTF players and shape-key editors (Blender, three.js, game engines) show i
 
     X(t_f) = B + sum_j w_fj T_j,
 
-with B the base mesh (here the first keyframe), T_j the targets and w_f the weights sampled at
-the frame times (players interpolate the weights linearly in between). Three ways to choose them:
+with B the base mesh, T_j the targets and w_f the weights sampled at the frame times (players
+interpolate the weights linearly in between). Every weight lies in [0, 1] (see below), and B is
+the mesh at which every weight is 0: the first keyframe, moved by the targets whose weights had
+to be rebased. Four ways to choose the targets:
 
 - ``"blend"`` (vertex blends): a frame is sum_j b_j(t) X_j with sum_j b_j = 1, so the targets are
   the keyframes' differences X_j - X_0 and the weights b_j (j >= 1): K - 1 targets, exact.
@@ -21,12 +23,15 @@ the frame times (players interpolate the weights linearly in between). Three way
 - ``"frames"``: one target per sample, X_f - B; between two samples only their two weights are
   non-zero (for players that limit active targets).
 
-Each target but the blend's (which stay the keyframes' differences) is scaled so that its
-weights stay in [-1, 1] (shape-key sliders). Normals are not
-linear in the positions: their targets are fitted by least squares to the same weights (players
-renormalise), and what is left goes into the fewest normal-only targets (zero displacement) that
-bring every normal within :data:`NORMAL_TOLERANCE`. The achieved position and normal errors,
-with the float32 rounding of the file, are reported.
+Every weight is then brought into [0, 1]: a target whose weights span [a, b] outside it becomes
+(b - a) T_j with weights (w - a) / (b - a), and a T_j moves into the base. Blender's glTF
+importer sets each shape key's slider range from the first sample only and clamps the weights to
+it (KhronosGroup/glTF-Blender-IO #1364); with weights in [0, 1] it plays the file as written.
+Normals are not linear in the positions, and fitting normal targets to the position weights is
+ill-conditioned, so the position targets carry no normals: normal-only targets (zero
+displacement), the fewest principal fields of the normals' differences within
+:data:`NORMAL_TOLERANCE`, carry them. The errors reported are what a player shows, from the
+float32 values of the file: vertex positions, and the angle of the renormalised normal sum.
 """
 
 from __future__ import annotations
@@ -78,11 +83,15 @@ class MorphTargets:
     error : float
         Largest distance of a vertex of a sample from the morph's, float32 rounding included.
     normal_error : float
-        Largest angle (radians) between a renormalised normal and the frame's own.
+        Largest angle (radians) between the normal a player shows (the float32 NORMAL plus the
+        weighted float32 normal targets, renormalised) and the frame's own vertex normal, over
+        every vertex of every sample.
     tolerance : float
         The position tolerance asked for (compressed targets), absolute.
     names : tuple of str
         One name per target.
+    normal_error_p999 : float
+        The 99.9th percentile of those angles over every vertex of every sample (radians).
     """
 
     base: np.ndarray
@@ -96,6 +105,7 @@ class MorphTargets:
     normal_error: float
     tolerance: float
     names: tuple[str, ...]
+    normal_error_p999: float = 0.0
 
     def positions(self, f: int) -> np.ndarray:
         """The vertices a player shows at sample f, computed from the float32 values a file
@@ -196,37 +206,118 @@ def morph_targets(morph: KeyframeMorph, ts: np.ndarray, fps: float, *, kind: str
     base_normals = normals_of(base)
     frame_normals = normals_of(frames)
     dn = frame_normals - base_normals
-    # Frame targets have one weight 1 per sample: their normal targets are the normals'
-    # differences themselves (no F x F least squares, no F^2 N products).
-    normal_targets = dn if kind == "frames" else _fit(weights, dn)
-    # What the position targets' weights cannot carry goes into normal-only targets (zero
-    # displacement), the fewest that bring every normal within NORMAL_TOLERANCE.
-    rest = (np.zeros(1) if kind == "frames"
-            else dn - np.tensordot(weights, normal_targets, axes=1))
-    if np.linalg.norm(rest, axis=-1).max() > NORMAL_TOLERANCE:
-        extra_w, extra_t = _unit_weights(*_compressed(rest, NORMAL_TOLERANCE))
-        weights = np.concatenate([weights, extra_w], axis=1)
-        targets = np.concatenate([targets, np.zeros_like(extra_t)])
-        normal_targets = np.concatenate([normal_targets, extra_t])
-        names += [f"normals {j}" for j in range(len(extra_t))]
+    if kind == "frames":  # one weight 1 per sample: the normals' differences themselves
+        normal_targets = dn
+    else:
+        # Normals are not linear in the positions, and least squares on the position weights
+        # is ill-conditioned (span weights: condition ~5e11, normal targets of size 5e7 that
+        # float32 storage turns into 174° errors). So the position targets carry no normals,
+        # and normal-only targets (zero displacement), the fewest principal fields of the
+        # normals' differences within NORMAL_TOLERANCE, carry them all.
+        normal_targets = np.zeros_like(targets)
+        if np.linalg.norm(dn, axis=-1).max() > NORMAL_TOLERANCE:
+            extra_w, extra_t = _unit_weights(*_compressed(dn, NORMAL_TOLERANCE))
+            weights = np.concatenate([weights, extra_w], axis=1)
+            targets = np.concatenate([targets, np.zeros_like(extra_t)])
+            normal_targets = np.concatenate([normal_targets, extra_t])
+            names += [f"normals {j}" for j in range(len(extra_t))]
+    if kind == "blend":  # shape keys stay the keyframes' differences: overshoot split off
+        n_keys = len(morph.keyframes) - 1
+        kw, kt, kn, knames = _split_overshoot(weights[:, :n_keys], targets[:n_keys],
+                                              normal_targets[:n_keys], names[:n_keys])
+        weights = np.concatenate([kw, weights[:, n_keys:]], axis=1)
+        targets = np.concatenate([kt, targets[n_keys:]])
+        normal_targets = np.concatenate([kn, normal_targets[n_keys:]])
+        names = knames + names[n_keys:]
+    base, targets, weights, base_normals, normal_targets = _unit_interval(
+        base, targets, weights, base_normals, normal_targets)
     if kind == "frames":
         error = _frame_target_error(base, targets, frames)
-        shown = base_normals + normal_targets
     else:
         error = _position_error(base, targets, weights, frames)
-        shown = base_normals + np.tensordot(weights, normal_targets, axes=1)
-    shown /= np.maximum(np.linalg.norm(shown, axis=-1, keepdims=True), 1e-300)
-    cos = np.clip(np.sum(shown * frame_normals, axis=-1), -1.0, 1.0)
-    sin = np.linalg.norm(np.cross(shown, frame_normals), axis=-1)
-    has = np.linalg.norm(frame_normals, axis=-1) > 0
-    normal_error = float(np.arctan2(sin, cos)[has].max()) if has.any() else 0.0
+    angles = _shown_normal_angles(base_normals, normal_targets, weights, frame_normals,
+                                  identity=kind == "frames")
+    normal_error = float(angles.max()) if angles.size else 0.0
+    normal_p999 = float(np.quantile(angles, 0.999)) if angles.size else 0.0
     if error > tol:
         warnings.warn(InputWarning(
             f"the largest vertex error of the {kind} targets, {error:.2g}, exceeds the "
             f"tolerance {tol:.2g} ({rel:g} of the diagonal): float32 storage rounds "
             "coordinates far from the origin"), stacklevel=2)
     return MorphTargets(base, targets, weights, seconds, base_normals, normal_targets, kind,
-                        error, normal_error, tol, tuple(names))
+                        error, normal_error, tol, tuple(names), normal_p999)
+
+
+def _split_overshoot(weights, targets, normal_targets, names):
+    """Targets whose weights leave [0, 1] (a vertex spline's overshoot), split so that every
+    weight is in [0, 1] and the targets themselves stay (shape keys that are the keyframes'
+    differences): w = clip(w, 0, 1) + sum_k clip(w - 1 - k, 0, 1) - sum_k clip(-w - k, 0, 1),
+    the extra pieces as copies of +T ("over") and -T ("under").
+
+    Returns
+    -------
+    weights, targets, normal_targets, names
+    """
+    cols, ts, ns = [np.clip(weights, 0.0, 1.0)], [targets], [normal_targets]
+    out_names = list(names)
+    for j, name in enumerate(names):  # the extra pieces after the shape keys themselves
+        w = weights[:, j]
+        for sign, label in ((1.0, "over"), (-1.0, "under")):
+            excess = sign * w - (1.0 if sign > 0 else 0.0)
+            k = 0
+            while excess.max() - k > 0:
+                cols.append(np.clip(excess - k, 0.0, 1.0)[:, None])
+                ts.append(sign * targets[j : j + 1])
+                ns.append(sign * normal_targets[j : j + 1])
+                out_names.append(f"{name} ({label}{' ' + str(k + 1) if k else ''})")
+                k += 1
+    return (np.concatenate(cols, axis=1), np.concatenate(ts), np.concatenate(ns), out_names)
+
+
+def _unit_interval(base, targets, weights, normals, normal_targets):
+    """Every weight in [0, 1], the same frames: a target whose weights span [a, b] outside
+    [0, 1] becomes (b - a) T with weights (w - a) / (b - a), and a T moves into the base
+    (base + a T + (w - a) T = base + w T). Blender's glTF importer takes each shape key's
+    slider range from the first sample only and clamps to it (KhronosGroup/glTF-Blender-IO
+    #1364): with weights in [0, 1] it plays every weight. The base normals move the same way and
+    are renormalised per vertex, the normal targets divided by the same length, so that the
+    renormalised sum a player shows keeps its direction.
+
+    Returns
+    -------
+    base, targets, weights, normals, normal_targets
+    """
+    lo, hi = weights.min(axis=0), weights.max(axis=0)
+    inside = (lo >= 0) & (hi <= 1)
+    lo = np.where(inside, 0.0, lo)
+    width = np.where(inside, 1.0, hi - lo)
+    width = np.where(width > 0, width, 1.0)  # a constant weight: all of it in the base
+    base = base + np.tensordot(lo, targets, axes=1)
+    moved = normals + np.tensordot(lo, normal_targets, axes=1)
+    length = np.maximum(np.linalg.norm(moved, axis=-1, keepdims=True), 1e-12)
+    return (base, targets * width[:, None, None], (weights - lo) / width, moved / length,
+            normal_targets * width[:, None, None] / length)
+
+
+def _shown_normal_angles(normals, normal_targets, weights, frame_normals, *,
+                         identity: bool, chunk: int = 16) -> np.ndarray:
+    """Angles (radians, one per vertex of every sample whose frame normal is defined)
+    between what a player shows, the float32 NORMAL plus the weighted float32 normal targets,
+    renormalised, and the frame's own vertex normals."""
+    n32 = normals.astype(np.float32).astype(float)
+    t32 = normal_targets.astype(np.float32).astype(float)
+    w32 = weights.astype(np.float32).astype(float)
+    out = []
+    for i in range(0, len(frame_normals), chunk):
+        truth = frame_normals[i : i + chunk]
+        shown = (n32 + t32[i : i + chunk] if identity
+                 else n32 + np.tensordot(w32[i : i + chunk], t32, axes=1))
+        shown /= np.maximum(np.linalg.norm(shown, axis=-1, keepdims=True), 1e-300)
+        cos = np.clip(np.sum(shown * truth, axis=-1), -1.0, 1.0)
+        sin = np.linalg.norm(np.cross(shown, truth), axis=-1)
+        has = np.linalg.norm(truth, axis=-1) > 0
+        out.append(np.arctan2(sin, cos)[has])
+    return np.concatenate(out) if out else np.empty(0)
 
 
 def _frame_target_error(base, targets, frames) -> float:
@@ -286,10 +377,3 @@ def _unit_weights(weights: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray,
     scale = np.abs(weights).max(axis=0)
     scale = np.where(scale > 0, scale, 1.0)
     return weights / scale, targets * scale[:, None, None]
-
-
-def _fit(weights: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """Least-squares targets (T, N, 3) with weights @ targets ≈ values (F, N, 3)."""
-    flat = values.reshape(len(values), -1)
-    sol, *_ = np.linalg.lstsq(weights, flat, rcond=1e-10)
-    return sol.reshape(weights.shape[1], *values.shape[1:])

@@ -2,7 +2,7 @@
 
 Houdini, Blender and Omniverse read these as an animated mesh. The stage is Y-up with the
 frame rate as its time codes per second; frame f is time code f. Written through ``pxr``
-(the ``usd-core`` package, the optional extra ``morph[usd]``): in memory, then exported to a
+(the ``usd-core`` package, the optional extra ``morph-shapes[usd]``): in memory, then exported to a
 temporary file beside the target (the format by its extension: ``.usda`` text, ``.usdc`` and
 ``.usd`` binary) and renamed (:class:`morph.output.AtomicFile`). Reference: Pixar, Universal
 Scene Description, ``UsdGeom.Mesh`` and ``UsdGeomPointBased``.
@@ -34,7 +34,7 @@ def _pxr():
         from pxr import Sdf, Usd, UsdGeom, Vt
     except ImportError:
         raise InvalidInputError("USD output needs the usd-core package: "
-                                "pip install 'morph[usd]'") from None
+                                "pip install 'morph-shapes[usd]'") from None
     return Sdf, Usd, UsdGeom, Vt
 
 
@@ -70,6 +70,9 @@ def write_usd(path: str | os.PathLike, frames: Iterable[np.ndarray], faces: np.n
     faces = np.asarray(faces)
     stage = Usd.Stage.CreateInMemory()
     UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.y)
+    # The keyframes' units are not known; one unit a metre is what DCC tools assume when the
+    # metadata is missing, and usdchecker requires it (MissingMetersPerUnitMetadata).
+    UsdGeom.SetStageMetersPerUnit(stage, UsdGeom.LinearUnits.meters)
     stage.SetTimeCodesPerSecond(float(fps))
     stage.SetFramesPerSecond(float(fps))
     root = UsdGeom.Xform.Define(stage, f"/{name}")

@@ -36,6 +36,7 @@ from ..errors import KeyframeError
 from .safe_read import read_regular_file
 
 __all__ = ["GLTF_SUFFIXES", "read_gltf", "load_shape_keys", "load_weight_animation",
+           "load_gltf_keyframes",
            "WeightAnimation",
            "check_gltf_references", "GLB_MAGIC"]
 
@@ -545,6 +546,33 @@ def load_weight_animation(path: str | os.PathLike) -> WeightAnimation | None:
             w = values.reshape(len(times), per_key, n_targets)[:, per_key // 2]
             return WeightAnimation(times, w, interpolation)
     return None
+
+
+def load_gltf_keyframes(path: str | os.PathLike
+                        ) -> tuple[list[np.ndarray], np.ndarray, list[str]]:
+    """The keyframes a single glTF file holds: the samples of its weight animation when it has
+    one (what a player shows at each key: base + sum_j w_j T_j), else its base mesh and each
+    morph target (:func:`load_shape_keys`).
+
+    Parameters
+    ----------
+    path : path
+
+    Returns
+    -------
+    vertices : list of ndarray, each (N, 3)
+    faces : ndarray, shape (M, 3)
+    names : list of str
+        "key 0 (0 s)", ... for an animation; "base" and the targets' names otherwise.
+    """
+    keys, faces, names = load_shape_keys(path)
+    animation = load_weight_animation(path)
+    if animation is None or len(animation.times) < 2:
+        return keys, faces, names
+    base = keys[0]
+    targets = np.stack([k - base for k in keys[1:]])
+    vertices = [base + np.tensordot(w, targets, axes=1) for w in animation.weights]
+    return vertices, faces, [f"key {i} ({t:g} s)" for i, t in enumerate(animation.times)]
 
 
 def _pick(file: str, names: list[str], key: str | int) -> int:

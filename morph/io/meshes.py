@@ -20,7 +20,7 @@ from ..geometry.texture import TextureCoordinates
 from ..output import AtomicFile, OutputFolder
 from ..types import ArrayLike, MeshLike
 from .arrays import as_float_array
-from .gltf import GLTF_SUFFIXES, check_gltf_references, load_shape_keys
+from .gltf import GLTF_SUFFIXES, check_gltf_references, load_gltf_keyframes
 from .safe_read import read_regular_file
 
 __all__ = ["load_keyframes", "load_mesh", "keyframe_texture", "keyframe_has_normals",
@@ -170,8 +170,10 @@ def load_keyframes(
     ----------
     keyframes : iterable
         Paths (OBJ/PLY/OFF/glTF), ``trimesh.Trimesh``, ``pyvista.PolyData`` or (N, 3) arrays;
-        or a single glTF whose mesh has morph targets (shape keys): its base mesh and each
-        target (see :func:`~morph.export.gltf.load_shape_keys` to choose targets).
+        or a single glTF whose mesh has morph targets (shape keys): the samples of its weight
+        animation if it has one, else its base mesh and each target
+        (:func:`~morph.io.gltf.load_gltf_keyframes`; :func:`~morph.io.gltf.load_shape_keys`
+        chooses targets).
     faces : array_like, shape (M, 3), optional
         Faces, required when every keyframe is a plain array.
 
@@ -190,8 +192,8 @@ def load_keyframes(
     items = list(keyframes)
     if (len(items) == 1 and isinstance(items[0], str | os.PathLike)
             and Path(items[0]).suffix.lower() in GLTF_SUFFIXES):
-        # One glTF: its shape keys are the keyframes.
-        vertices, shape_faces, _ = load_shape_keys(items[0])
+        # One glTF: its animation's samples, or its shape keys, are the keyframes.
+        vertices, shape_faces, _ = load_gltf_keyframes(items[0])
         items, faces = vertices, shape_faces if faces is None else faces
     if len(items) < 2:
         raise KeyframeError(f"at least two keyframes are needed, got {len(items)}")

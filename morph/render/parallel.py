@@ -55,7 +55,8 @@ class SceneSpec:
 
     Attributes
     ----------
-    faces : ndarray, shape (M, 3)
+    cells : ndarray, shape (M, 3) or (L, 2)
+        Triangles, or links between landmarks.
     n_vertices, panels : int
     bounds : ndarray, shape (2, 3)
     camera : Camera
@@ -64,7 +65,7 @@ class SceneSpec:
         llvmpipe threads per worker (``LP_NUM_THREADS``).
     """
 
-    faces: np.ndarray
+    cells: np.ndarray
     n_vertices: int
     panels: int
     bounds: np.ndarray
@@ -87,7 +88,7 @@ def _scene(spec: SceneSpec):
         # Before the first GL context of this process: Mesa reads it then.
         os.environ["LP_NUM_THREADS"] = str(spec.mesa_threads)
         _SCENES.clear()  # a new render: the previous one's plotter is not needed any more
-        _SCENES[key] = (spec, Scene(spec.faces, spec.n_vertices, spec.panels, spec.bounds,
+        _SCENES[key] = (spec, Scene(spec.cells, spec.n_vertices, spec.panels, spec.bounds,
                                     spec.camera, spec.style))
     return _SCENES[key][1]
 
@@ -235,7 +236,7 @@ def connect_scheduler(scheduler: str, *, timeout: float = HANDSHAKE_TIMEOUT):
         from distributed import Client
     except ImportError:
         raise InvalidInputError(
-            "`scheduler` needs dask.distributed: pip install 'morph[dask]'") from None
+            "`scheduler` needs dask.distributed: pip install 'morph-shapes[dask]'") from None
     from distributed.comm.addressing import parse_address, parse_host_port
 
     try:  # the address's form first: a Client made from a bad one hangs when collected

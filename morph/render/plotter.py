@@ -60,7 +60,7 @@ def _window_kind(off_screen: bool):
 class Scene:
     """A pyvista plotter with one mesh per panel, a fixed camera, updated frame by frame."""
 
-    def __init__(self, faces: np.ndarray, n_vertices: int, panels: int, bounds: np.ndarray,
+    def __init__(self, cells: np.ndarray, n_vertices: int, panels: int, bounds: np.ndarray,
                  camera: Camera, style: RenderStyle, *, off_screen: bool = True):
         import pyvista as pv
         w, h = style.size
@@ -73,7 +73,8 @@ class Scene:
         self.antialias = style.antialias
         self.plotter.set_background(style.background)
         # Faces (M, 3) make a surface; pairs (L, 2) are links between points (landmarks).
-        self.points_only = faces.ndim == 2 and faces.shape[1] == 2
+        self.points_only = cells.ndim == 2 and cells.shape[1] == 2
+        faces = cells
         cells = np.c_[np.full(len(faces), faces.shape[1]), faces].ravel()
         self.smooth = style.smooth and not self.points_only
         self.normals = VertexNormals(faces, n_vertices) if self.smooth else None

@@ -133,7 +133,7 @@ def _open(out, fps: float, style: RenderStyle, inputs: Iterable, force: bool):
 
 def render_frames(
     frames: Iterable[Sequence[np.ndarray]],
-    faces: np.ndarray,
+    cells: np.ndarray,
     out: str | os.PathLike,
     *,
     n_frames: int,
@@ -160,7 +160,9 @@ def render_frames(
     ----------
     frames : iterable of sequences of ndarray, each (N, 3)
         One array per panel for every frame.
-    faces : ndarray, shape (M, 3)
+    cells : ndarray of int, shape (M, 3) or (L, 2)
+        Triangles (a mesh), or links between points (landmarks: points drawn as spheres,
+        links as lines; (0, 2) for none).
     out : path or writer
     n_frames : int
         For the progress bar.
@@ -213,12 +215,12 @@ def render_frames(
             progress.step()
 
         if jobs == 1 and scheduler is None:
-            scene = Scene(faces, len(first[0]), len(first), bounds, camera, style)
+            scene = Scene(cells, len(first[0]), len(first), bounds, camera, style)
             cameras = tuple(scene.cameras())
             for pts in itertools.chain([first], frames):
                 write(scene.render(pts))
         else:
-            spec = SceneSpec(np.asarray(faces), len(first[0]), len(first), np.asarray(bounds),
+            spec = SceneSpec(np.asarray(cells), len(first[0]), len(first), np.asarray(bounds),
                              camera, style, mesa_threads=max(1, available_cores() // jobs))
 
             _, cams = render_parallel(itertools.chain([first], frames), spec, write,
