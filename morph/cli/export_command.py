@@ -119,7 +119,8 @@ def _export_animation(args) -> int:
         exact = mt.kind != "compressed"
         line += (f"; {len(mt.targets)} morph targets, {mt.kind}"
                  f"{' (exact)' if exact else ''}: largest vertex error {mt.error:.2g} "
-                 f"(tolerance {mt.tolerance:.2g}), normals within "
-                 f"{math.degrees(mt.normal_error):.2g} degrees")
+                 f"(tolerance {mt.tolerance:.2g}); normals as a player shows them within "
+                 f"{math.degrees(mt.normal_error_p999):.2g} degrees for 99.9% of the vertices, "
+                 f"{math.degrees(mt.normal_error):.2g} at most")
     print(line + ")")
     return 0
