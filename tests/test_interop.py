@@ -139,70 +139,83 @@ def test_weights_in_unit_interval_and_normals_as_a_player_shows_them(cases, name
 
 # -- Blender -------------------------------------------------------------------------------------
 BLENDER_SCRIPT = textwrap.dedent('''
+    import json
     import sys
     import numpy as np
     import bpy
 
-    path, out, fps, n = sys.argv[1], sys.argv[2], float(sys.argv[3]), int(sys.argv[4])
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    scene = bpy.context.scene
-    scene.render.fps = int(round(fps))
-    if path.endswith((".usd", ".usda", ".usdc")):
-        bpy.ops.wm.usd_import(filepath=path)
-    else:
-        bpy.ops.import_scene.gltf(filepath=path)  # the default options
-    obj = next(o for o in scene.objects if o.type == "MESH")
-    frames = []
-    for f in range(n):
-        scene.frame_set(f)
-        depsgraph = bpy.context.evaluated_depsgraph_get()
-        evaluated = obj.evaluated_get(depsgraph)
-        mesh = evaluated.to_mesh()
-        co = np.empty(len(mesh.vertices) * 3)
-        mesh.vertices.foreach_get("co", co)
-        m = np.array(evaluated.matrix_world)
-        frames.append(co.reshape(-1, 3) @ m[:3, :3].T + m[:3, 3])
-        evaluated.to_mesh_clear()
-    np.save(out, np.stack(frames)[..., [0, 2, 1]] * [1, 1, -1])  # Blender Z-up -> Y-up
+    jobs, fps = json.loads(sys.argv[1]), float(sys.argv[2])
+    for path, out, n in jobs:  # one Blender for every file: start-up is most of the cost
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        scene = bpy.context.scene
+        scene.render.fps = int(round(fps))
+        if path.endswith((".usd", ".usda", ".usdc")):
+            bpy.ops.wm.usd_import(filepath=path)
+        else:
+            bpy.ops.import_scene.gltf(filepath=path)  # the default options
+        obj = next(o for o in scene.objects if o.type == "MESH")
+        frames = []
+        for f in range(n):
+            scene.frame_set(f)
+            depsgraph = bpy.context.evaluated_depsgraph_get()
+            evaluated = obj.evaluated_get(depsgraph)
+            mesh = evaluated.to_mesh()
+            co = np.empty(len(mesh.vertices) * 3)
+            mesh.vertices.foreach_get("co", co)
+            m = np.array(evaluated.matrix_world)
+            frames.append(co.reshape(-1, 3) @ m[:3, :3].T + m[:3, 3])
+            evaluated.to_mesh_clear()
+        np.save(out, np.stack(frames)[..., [0, 2, 1]] * [1, 1, -1])  # Blender Z-up -> Y-up
 ''')
 
 
-def _blender_frames(tmp_path: Path, path: Path, n: int) -> np.ndarray:
+def _blender_frames(tmp_path: Path, jobs: list[tuple[Path, int]]) -> list[np.ndarray]:
+    """Each file evaluated by Blender at samples 0..n-1, all in one Blender process."""
     script = tmp_path / "evaluate.py"
     script.write_text(BLENDER_SCRIPT)
-    out = tmp_path / "blender.npy"
-    proc = subprocess.run([sys.executable, str(script), str(path), str(out), str(FPS), str(n)],
-                          capture_output=True, text=True, timeout=600)
+    spec = [(str(path), str(tmp_path / f"blender-{i}.npy"), n)
+            for i, (path, n) in enumerate(jobs)]
+    proc = subprocess.run([sys.executable, str(script), json.dumps(spec), str(FPS)],
+                          capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    return np.load(out)
+    return [np.load(out) for _, out, _ in spec]
+
+
+@pytest.fixture(scope="module")
+def blender_glb(cases, tmp_path_factory):
+    """What Blender shows of each glTF case, at every sample."""
+    names = list(cases)
+    shown = _blender_frames(tmp_path_factory.mktemp("blender"),
+                            [(cases[n][0], len(cases[n][1])) for n in names])
+    return dict(zip(names, shown, strict=True))
 
 
 @needs_bpy
 @pytest.mark.parametrize("name", ["tube.glb", "starfish.gltf", "limb.glb", "blend.glb"])
-def test_blender_plays_the_default_exports(cases, tmp_path, name):
+def test_blender_plays_the_default_exports(cases, blender_glb, name):
     """Imported with Blender's default options and evaluated through the depsgraph at every
     sample: within 1e-4 of the diagonal of morph's own frames."""
-    path, frames, _ = cases[name]
-    shown = _blender_frames(tmp_path, path, len(frames))
+    _, frames, _ = cases[name]
+    shown = blender_glb[name]
     assert shown.shape == frames.shape
     err = np.linalg.norm(shown - frames, axis=-1).max() / _diag(frames)
     assert err <= PLAYER_TOLERANCE, err
 
 
 @needs_bpy
-@pytest.mark.parametrize("suffix", [".usda", ".usdc"])
-def test_blender_imports_the_usd_point_cache(tmp_path, suffix):
+def test_blender_imports_the_usd_point_cache(tmp_path):
+    """Blender's USD importer plays the point cache: time code f at frame f."""
     keys = example_keyframes("tube")
-    out = tmp_path / f"tube{suffix}"
-    assert main(["export", *map(str, keys), "-o", str(out), "--frames", "9"]) == 0
     m = MeshMorph.from_files(keys)
     frames = m.frames(m.sample_times(9))
-    # The USD importer keeps the file's Y-up unless told otherwise: undo the test's Z-up map.
-    shown = _blender_frames(tmp_path, out, 9)[..., [0, 2, 1]] * [1, -1, 1]
-    shown = shown[..., [0, 2, 1]] * [1, 1, -1]
-    best = min(np.linalg.norm(s - frames, axis=-1).max() for s in (
-        shown, shown[..., [0, 2, 1]] * [1, 1, -1], shown[..., [0, 2, 1]] * [1, -1, 1]))
-    assert best <= PLAYER_TOLERANCE * _diag(frames), best
+    outs = []
+    for suffix in (".usda", ".usdc"):
+        outs.append(tmp_path / f"tube{suffix}")
+        assert main(["export", *map(str, keys), "-o", str(outs[-1]), "--frames", "9"]) == 0
+    for shown in _blender_frames(tmp_path, [(out, 9) for out in outs]):
+        # the importer turns the Y-up stage to Z-up, which the script maps back
+        err = np.linalg.norm(shown - frames, axis=-1).max()
+        assert err <= PLAYER_TOLERANCE * _diag(frames), err
 
 
 # -- USD's own validation (what usdchecker runs) ------------------------------------------------
