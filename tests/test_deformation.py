@@ -281,3 +281,23 @@ def test_fast_curve_evaluations_equal_the_generic_ones(method, closed):
     np.testing.assert_allclose(field.stretch_curve(ts), field.stretch_curve.curve(ts),
                                atol=1e-13)
     assert np.all(np.linalg.eigvalsh(field.stretch_curve(ts))[..., 0] > 0)
+
+
+@pytest.mark.parametrize("noise", [0.0, 1e-27, -1e-27], ids=["exact", "plus", "minus"])
+def test_faces_that_collapse_in_a_keyframe_follow_their_neighbours(generated, noise):
+    """A face of exactly (or noise-level) zero area in one keyframe, its determinant +-1e-27 as
+    in captured frames, at any scale: no error, the keyframes still reproduced, the frames
+    finite; the same face collapsing the other way round in the next keyframe too."""
+    keys, faces = generated
+    keys = [k.copy() for k in keys]
+    f = 5
+    a, b, c = faces[f]
+    for j, t in ((1, 0.5), (2, 0.25)):  # collapse face f: c onto the segment a-b
+        keys[j][c] = (1 - t) * keys[j][a] + t * keys[j][b]
+        keys[j][c, 0] += noise
+    for scale in (1.0, 1e-6, 1e5):
+        m = MeshMorph([k * scale for k in keys], faces, space="deformation")
+        frames = m.frames(np.linspace(m.times[0], m.times[-1], 9))
+        assert np.all(np.isfinite(frames))
+        for j, key in enumerate(keys):
+            assert rel(m.frame(m.times[j]), key * scale) <= 1e-9

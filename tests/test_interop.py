@@ -358,7 +358,7 @@ def _serve(folder: Path):
 @pytest.mark.skipif(_chromium() is None or _node_module("three") is None,
                     reason=f"chromium (apt-get install chromium) and three in {NODE_MODULES} "
                            "(npm install three) are needed")
-@pytest.mark.parametrize("name", ["tube.glb", "limb.glb"])
+@pytest.mark.parametrize("name", ["tube.glb", "starfish.gltf", "limb.glb"])
 def test_threejs_plays_the_exports(cases, tmp_path, name):
     """GLTFLoader and AnimationMixer in headless Chromium: the morphed positions (base plus
     influences times targets) at a few sample times equal morph's frames; the screenshot of

@@ -52,6 +52,9 @@ CURVE_CHUNK = 8
 #: Faces that cannot be followed (inside out, nearly a half-turn) are left to their neighbours
 #: while they cover at most this fraction of the surface; beyond it, the morph is refused.
 MAX_DROPPED_AREA = 0.01
+#: A face whose area in a keyframe is at most this share of its area in the reference has
+#: collapsed there: its orientation is rounding noise (left out of the solve).
+DEGENERATE_AREA = 1e-6
 
 
 def _keep_positive(curve: PiecewiseBezier, tol: float = 1e-12) -> PiecewiseBezier:
@@ -193,7 +196,8 @@ class DeformationField:
         """Per-face rotations and stretches (K, F, 3, 3), and which faces the solve uses.
 
         A face is left out of the solve (weight 0, identity rotation and stretch) when it has
-        no area in the reference, turns inside out in a keyframe, or turns by nearly a
+        no area in the reference, collapses to no area in a keyframe (under DEGENERATE_AREA of
+        its reference area), turns inside out in a keyframe, or turns by nearly a
         half-turn between consecutive keyframes (no clear direction: neighbouring faces could
         turn opposite ways). Its vertices then follow their neighbours. If such faces cover
         more than MAX_DROPPED_AREA of the surface, that is an error naming the keyframes.
@@ -204,14 +208,26 @@ class DeformationField:
         d = face_frames(keyframes, faces) @ b0_inv
         d[:, ~valid] = np.eye(3)
         total = float(area.sum())
-        flipped = np.linalg.det(d) <= 0  # (K, F)
+        # A face that collapses to (nearly) no area in some keyframe has no orientation there:
+        # its determinant is rounding noise of either sign (+-1e-27 in captured frames). Told
+        # apart by its area against its own area in the reference, whatever the mesh's scale;
+        # it is left out of the solve and follows its neighbours, like a flipped face.
+        e = keyframes[:, faces[:, 1:]] - keyframes[:, faces[:, :1]]  # (K, F, 2, 3)
+        areas = np.linalg.norm(np.cross(e[:, :, 0], e[:, :, 1]), axis=-1) / 2
+        collapsed = (areas <= DEGENERATE_AREA * area) & valid
+        flipped = (np.linalg.det(d) <= 0) & ~collapsed  # (K, F)
+        if area[collapsed.any(axis=0)].sum() > MAX_DROPPED_AREA * total:
+            j = int(np.argmax(collapsed.sum(axis=1)))
+            raise KeyframeError(
+                f"{_label(labels, j)}: {int(collapsed[j].sum())} faces collapse to no area; "
+                "the deformation space needs faces that keep some area (use space='kendall')")
         if area[flipped.any(axis=0)].sum() > MAX_DROPPED_AREA * total:
             j = int(np.argmax(flipped.sum(axis=1)))
             raise KeyframeError(
                 f"{_label(labels, j)}: {int(flipped[j].sum())} faces are turned inside out "
                 "relative to the first keyframe; the deformation space needs faces that keep "
                 "their orientation (use space='kendall')")
-        valid &= ~flipped.any(axis=0)
+        valid &= ~(flipped | collapsed).any(axis=0)
         d[:, ~valid] = np.eye(3)
         rotations, stretches = polar(d)
         nxt = np.roll(rotations, -1, axis=0) if closed else rotations[1:]
