@@ -466,3 +466,16 @@ def test_procrustes_command_writes_aligned_coordinates_that_read_back(tmp_path, 
         assert back.ids == load_landmarks(tps).ids
     assert "converged" in capsys.readouterr().out
     assert main(["procrustes", str(tps), "-o", str(tmp_path / "a.png")]) == 2
+
+
+def test_info_takes_uniform_weights_for_landmarks_and_refuses_areas(tmp_path, capsys):
+    from morph import example_landmarks
+    from morph.cli import main
+
+    tps = example_landmarks("fish")[0]
+    assert main(["info", str(tps), "--weights", "uniform", "--csv"]) == 0
+    uniform = capsys.readouterr().out
+    assert main(["info", str(tps), "--csv"]) == 0
+    assert capsys.readouterr().out == uniform  # what landmarks use anyway
+    assert main(["info", str(tps), "--weights", "area"]) == 2
+    assert "landmarks have no areas" in capsys.readouterr().err

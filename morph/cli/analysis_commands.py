@@ -22,9 +22,11 @@ def cmd_info(args) -> int:
 
     landmarks = names_landmark_files(args.keyframes)
     if landmarks:
-        if args.weights != "area" or args.shape_keys:
-            raise MorphError("--weights and --shape-keys are for meshes; landmarks are "
-                             "weighted uniformly")
+        if args.shape_keys:
+            raise MorphError("--shape-keys: for a glTF mesh, not landmark files")
+        if args.weights_given and args.weights != "uniform":
+            raise MorphError(f"--weights {args.weights}: landmarks have no areas; they are "
+                             "weighted uniformly (--weights uniform)")
         configs, names = landmark_shapes(args.keyframes)
         vertices, faces, w, weighting = list(configs), None, None, "uniform"
     else:

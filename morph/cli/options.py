@@ -18,7 +18,7 @@ from ..render import UP_AXES, Camera, RenderStyle
 #: What the shared plumbing (cli.inputs) reads from every command's arguments, for the commands
 #: that have no such option (filled in after parsing: every namespace then has them).
 COMMAND_DEFAULTS = {"shape_keys": None, "space": "kendall", "closed": False, "floor": False,
-                    "show_time": False}
+                    "show_time": False, "weights_given": False}
 
 #: Exit codes: bad input, and Ctrl-C.
 EXIT_USAGE = 2
@@ -162,9 +162,17 @@ def add_shape_keys_option(group) -> None:
                             "use after its base mesh, by name or index (default: all)")
 
 
+class _WeightsAction(argparse.Action):
+    """--weights, remembering that it was given (landmarks take only "uniform")."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        setattr(namespace, self.dest, values)
+        namespace.weights_given = True
+
+
 def add_weights_option(group) -> None:
-    group.add_argument("--weights", default=WEIGHTS[0], choices=WEIGHTS,
-                       help="vertex weights of the shape metric")
+    group.add_argument("--weights", default=WEIGHTS[0], choices=WEIGHTS, action=_WeightsAction,
+                       help="vertex weights of the shape metric (landmarks: uniform)")
 
 
 def add_render_options(p: argparse.ArgumentParser) -> None:
