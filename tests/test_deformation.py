@@ -51,11 +51,12 @@ def rel(a, b):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
-def test_keyframes_are_reproduced_in_world_coordinates(keyframe_set, closed):
-    """Every set, open and closed, with the default method (the other methods' curves
-    interpolate by the same code path: test_every_method_reproduces_the_keyframes)."""
-    _check_keyframes_reproduced(*keyframe_set, "optimal", closed)
+def test_keyframes_are_reproduced_in_world_coordinates(keyframe_set):
+    """Every set, open and closed (a closed loop asks more turning of some sets), with the
+    default method (the other methods' curves interpolate by the same code path:
+    test_every_method_reproduces_the_keyframes)."""
+    for closed in (False, True):
+        _check_keyframes_reproduced(*keyframe_set, "optimal", closed)
 
 
 @pytest.mark.parametrize("method", METHODS)

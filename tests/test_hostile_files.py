@@ -453,18 +453,25 @@ def test_a_signal_whose_exception_was_swallowed_still_stops_the_run(tmp_path, ca
 
 # -- 6. no crash without a display --------------------------------------------------------------
 @pytest.mark.slow
-def test_view_with_a_display_that_does_not_answer_gives_one_line(tmp_path):
-    keys = keyframes(tmp_path)
+def test_view_with_a_display_that_does_not_answer_gives_one_line(tmp_path, monkeypatch):
+    """$DISPLAY set but no X server, not of the form [host]:N, or a listener that is not X:
+    each found before VTK touches the display (which would crash the process), and
+    `morph view` says so in one line (exit 2, no segfault)."""
+    from morph.render.preview import display_problem
+
     port, close = _listener(None)
     try:
         cases = {":97": "no X server", "garbage": "not of the form",
                  f"127.0.0.1:{port - 6000}": "does not answer"}
         for display, expected in cases.items():
-            env = {**os.environ, "DISPLAY": display, "WAYLAND_DISPLAY": "wayland-9"}
-            proc = subprocess.run([EXE, "view", *map(str, keys)], capture_output=True,
-                                  text=True, timeout=60, env=env)
-            assert proc.returncode == 2, (display, proc.returncode, proc.stderr)
-            assert expected in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+            monkeypatch.setenv("DISPLAY", display)
+            assert expected in display_problem(timeout=1.0)
+        keys = keyframes(tmp_path)
+        env = {**os.environ, "DISPLAY": ":97", "WAYLAND_DISPLAY": "wayland-9"}
+        proc = subprocess.run([EXE, "view", *map(str, keys)], capture_output=True,
+                              text=True, timeout=60, env=env)
+        assert proc.returncode == 2, (proc.returncode, proc.stderr)
+        assert "no X server" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
     finally:
         close()
 

@@ -396,16 +396,20 @@ def test_threejs_plays_the_exports(cases, tmp_path, name):
 
 
 # -- the round trip ---------------------------------------------------------------------------
-def test_a_glb_with_an_animation_animates_as_its_samples(cases, tmp_path):
+def test_a_glb_with_an_animation_animates_as_its_samples(tmp_path):
     """morph's keyframes from a glTF with a weight animation are the animation's samples, not
-    the base and the targets: a morph through them at the sample times gives the frames."""
+    the base and the targets: what a player shows at each key."""
     from morph import load_keyframes
 
-    path, frames, faces = cases["tube.glb"]
-    keys, read_faces = load_keyframes([path])
-    np.testing.assert_array_equal(read_faces, faces)
-    assert len(keys) == len(frames)
-    np.testing.assert_allclose(np.stack(keys), frames, atol=PLAYER_TOLERANCE * _diag(frames))
+    keys = example_keyframes("tube")
+    path = tmp_path / "tube.glb"
+    assert main(["export", *map(str, keys), "-o", str(path), "--frames", "9"]) == 0
+    m = MeshMorph.from_files(keys)
+    frames = m.frames(m.sample_times(9))
+    read, faces = load_keyframes([path])
+    np.testing.assert_array_equal(faces, m.faces)
+    assert len(read) == 9
+    np.testing.assert_allclose(np.stack(read), frames, atol=PLAYER_TOLERANCE * _diag(frames))
     out = tmp_path / "again.gif"
     assert main(["animate", str(path), "-o", str(out), "--frames", "6", "--size", "48x48",
                  "--quiet"]) == 0

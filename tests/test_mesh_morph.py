@@ -116,10 +116,21 @@ def test_linear_baseline_is_not_c1(generated):
     assert velocity_jump(m, 1.0) > 1e-2
 
 
-@pytest.mark.parametrize("method", ALL_METHODS)
+#: The large shared pose sets run the reference comparison with one cubic and one geodesic
+#: shape method and one blend: the evaluation path does not depend on the method otherwise.
+LARGE_SETS = ("cheburashka", "wolf", "cow")
+FAST_PATH_CASES = [(name, method) for name in SETS for method in ALL_METHODS
+                   if name not in LARGE_SETS or method in ("optimal", "geodesic", "linear")]
+
+
+@pytest.mark.parametrize(("set_name", "method"), FAST_PATH_CASES,
+                         ids=[f"{n}-{m}" for n, m in FAST_PATH_CASES])
 @pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
-def test_fast_path_equals_reference(keyframe_set, method, closed):
-    keys, faces = keyframe_set
+def test_fast_path_equals_reference(set_name, method, closed, generated):
+    if set_name not in _LOADED:
+        paths = _sets(set_name)
+        _LOADED[set_name] = generated if paths is None else load_keyframes(paths)
+    keys, faces = _LOADED[set_name]
     m = morph_between(keys, faces, method=method, closed=closed)
     ts = np.linspace(m.times[0], m.times[-1], 23)
     ref = m.reference_frames(ts)
