@@ -274,3 +274,29 @@ def test_help_shows_each_default_once_from_the_library(capsys):
     assert "(default: None)" not in text and "(default: False)" not in text
     assert "--closed) (default" not in text and "interval) (default" not in text
     assert f"camera elevation, degrees (default: {Camera().elevation})" in text
+
+
+def test_a_folder_of_keyframes_is_its_files_in_natural_order(tmp_path, capsys):
+    """`morph animate FOLDER` takes the folder's mesh files in natural order (frame-2 before
+    frame-10): the same frames as the files listed in that order."""
+    import shutil
+
+    from morph.io import keyframe_files
+
+    src = sorted((Path(__file__).resolve().parents[1] / "meshes" / "tube").glob("*.ply"))
+    folder = tmp_path / "keys"
+    folder.mkdir()
+    order = []
+    for j, path in zip((1, 2, 10, 11), src, strict=False):
+        shutil.copy(path, folder / f"frame-{j}.ply")
+        order.append(folder / f"frame-{j}.ply")
+    (folder / "notes.txt").write_text("not a mesh")
+    assert keyframe_files(folder) == order  # 10 after 2: natural, not lexical
+    assert main(["export", str(folder), "-o", str(tmp_path / "a.glb"), "--frames", "5"]) == 0
+    assert main(["export", *map(str, order), "-o", str(tmp_path / "b.glb"), "--frames",
+                 "5"]) == 0
+    assert (tmp_path / "a.glb").read_bytes() == (tmp_path / "b.glb").read_bytes()
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert main(["animate", str(empty), "-o", str(tmp_path / "x.gif")]) == 2
+    assert "no keyframe files" in capsys.readouterr().err

@@ -10,7 +10,7 @@ import numpy as np
 from ..analysis import consecutive_turns, suggest_space
 from ..errors import MorphError
 from ..geometry import edge_length_spread
-from .inputs import keyframe_inputs, names_landmark_files
+from .inputs import keyframe_inputs, names_landmark_files, plural
 
 
 def cmd_info(args) -> int:
@@ -201,7 +201,7 @@ def cmd_plot(args) -> int:
         fig = plot_pca(shapes, components=args.components, labels=names, weights=w,
                        curve=curve)
     path = save_figure(fig, args.output, inputs=inputs)
-    print(f"wrote {path} ({args.kind}, {len(shapes)} shapes)")
+    print(f"wrote {path} ({args.kind}, {plural(len(shapes), 'shape')})")
     return 0
 
 

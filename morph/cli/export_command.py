@@ -8,7 +8,7 @@ import math
 from ..errors import MorphError
 from ..morphs.base import MAX_FRAMES
 from ..morphs.mesh_morph import SPACES
-from .inputs import build_morph, human_bytes, keyframe_count, names_landmark_files
+from .inputs import build_morph, human_bytes, keyframe_count, names_landmark_files, plural
 
 
 def cmd_export(args) -> int:
@@ -113,11 +113,12 @@ def _export_animation(args) -> int:
                             fps=args.fps, targets=args.targets or "auto",
                             tolerance=args.tolerance)
     size = info.path.stat().st_size
-    line = f"wrote {info.path} ({info.n_frames} frames at {args.fps:g} fps, {human_bytes(size)}"
+    line = (f"wrote {info.path} ({plural(info.n_frames, 'frame')} at {args.fps:g} fps, "
+            f"{human_bytes(size)}")
     mt = info.targets
     if mt is not None:
         exact = mt.kind != "compressed"
-        line += (f"; {len(mt.targets)} morph targets, {mt.kind}"
+        line += (f"; {plural(len(mt.targets), 'morph target')}, {mt.kind}"
                  f"{' (exact)' if exact else ''}: largest vertex error {mt.error:.2g} "
                  f"(tolerance {mt.tolerance:.2g}); normals as a player shows them within "
                  f"{math.degrees(mt.normal_error_p999):.2g} degrees for 99.9% of the vertices, "

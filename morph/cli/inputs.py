@@ -58,6 +58,34 @@ def build_compare(args, morph):
                      space=args.compare)
 
 
+def expand_folders(args) -> None:
+    """Keyframes given as a folder: its mesh files (else its landmark files) in natural order
+    of their names (frame-2 before frame-10), in place of the folder."""
+    from ..io.landmarks import LANDMARK_SUFFIXES
+    from ..io.meshes import MESH_SUFFIXES, keyframe_files
+
+    for name in ("keyframes", "shapes"):
+        paths = getattr(args, name, None)
+        if not paths or not any(Path(p).is_dir() for p in paths):
+            continue
+        out = []
+        for p in paths:
+            if not Path(p).is_dir():
+                out.append(p)
+                continue
+            suffixes = {q.suffix.lower() for q in Path(p).iterdir() if q.is_file()}
+            if suffixes & set(MESH_SUFFIXES):
+                out += keyframe_files(p, MESH_SUFFIXES)
+            else:
+                out += keyframe_files(p, LANDMARK_SUFFIXES + MESH_SUFFIXES)
+        setattr(args, name, out)
+
+
+def plural(n: int, word: str) -> str:
+    """ "1 frame", "2 frames"."""
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
 def keyframe_inputs(paths, shape_keys=None) -> tuple[list, np.ndarray | None, list[str]]:
     """The keyframes named on the command line: the files; or one glTF's weight animation
     samples (when it has an animation and no --shape-keys), else its shape keys (its base mesh

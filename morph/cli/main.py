@@ -14,6 +14,7 @@ import warnings
 
 from ..errors import InputWarning, MorphError, Terminated
 from ..output import clear_signals, note_signal
+from .inputs import expand_folders
 from .options import COMMAND_DEFAULTS, EXIT_INTERRUPTED, EXIT_USAGE
 from .parser import build_parser
 
@@ -62,6 +63,7 @@ def main(argv: list[str] | None = None) -> int:
             warnings.simplefilter("ignore")
             warnings.simplefilter("always", InputWarning)
             warnings.showwarning = functools.partial(_show_warning, args)
+            expand_folders(args)
             return args.func(args)
     except MorphError as exc:
         return _fail(args, str(exc))

@@ -57,7 +57,7 @@ EXAMPLES = {
     "info": """examples:
   morph info meshes/tube/tube-*.ply""",
     "modes": """examples:
-  morph modes ../shared/data/poses/cheburashka/*.obj -o modes.gif --modes 3 --size 960x320
+  morph modes poses/*.obj -o modes.gif --modes 3 --size 960x320
   morph modes shapes/*.ply -o modes.mp4 --sigma 3 --frames 96""",
     "demo": """examples:
   morph demo                      # writes renders/demo.gif

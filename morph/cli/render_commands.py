@@ -21,6 +21,7 @@ from .inputs import (
     landmark_camera,
     names_landmark_files,
     output_size,
+    plural,
     worker_count,
 )
 from .options import Parser, add_morph_options, add_render_options
@@ -47,7 +48,7 @@ def _animate(args, keyframes=None) -> int:
         writer.discard()
         raise
     if not args.quiet:
-        print(f"wrote {info.path} ({info.n_frames} frames, {info.size[0]}x{info.size[1]}"
+        print(f"wrote {info.path} ({plural(info.n_frames, 'frame')}, {info.size[0]}x{info.size[1]}"
               f"{output_size(info.path)})")
     return 0
 
@@ -94,7 +95,8 @@ def _animate_landmarks(args) -> int:
         writer.discard()
         raise
     if not args.quiet:
-        print(f"wrote {info.path} ({info.n_frames} frames, {info.size[0]}x{info.size[1]}, "
+        print(f"wrote {info.path} ({plural(info.n_frames, 'frame')}, "
+              f"{info.size[0]}x{info.size[1]}, "
               f"{len(configs)} configurations of {morph.n_landmarks} landmarks"
               f"{output_size(info.path)})")
     return 0
@@ -166,7 +168,8 @@ def cmd_modes(args) -> int:
         writer.discard()
         raise
     if not args.quiet:
-        print(f"wrote {info.path} ({n_modes} modes, {info.n_frames} frames, +-{args.sigma:g} "
+        print(f"wrote {info.path} ({plural(n_modes, 'mode')}, "
+              f"{plural(info.n_frames, 'frame')}, +-{args.sigma:g} "
               f"standard deviations{output_size(info.path)})")
     if args.grid is not None:
         from ..render import plot_modes, save_figure

@@ -17,6 +17,7 @@ from .landmarks import (
 )
 from .meshes import (
     MESH_SUFFIXES,
+    keyframe_files,
     keyframe_has_normals,
     keyframe_texture,
     load_keyframes,
@@ -26,7 +27,8 @@ from .meshes import (
     write_sequence,
 )
 
-__all__ = ["load_keyframes", "load_mesh", "write_mesh", "write_sequence", "open_sequence",
+__all__ = ["load_keyframes", "keyframe_files", "load_mesh", "write_mesh", "write_sequence",
+           "open_sequence",
            "keyframe_texture", "keyframe_has_normals", "MESH_SUFFIXES", "load_shape_keys",
            "load_weight_animation", "WeightAnimation", "read_gltf", "GLTF_SUFFIXES",
            "Landmarks", "load_landmarks", "load_links", "write_tps", "write_landmarks_csv",

@@ -23,12 +23,63 @@ from .arrays import as_float_array
 from .gltf import GLTF_SUFFIXES, check_gltf_references, load_gltf_keyframes
 from .safe_read import read_regular_file
 
-__all__ = ["load_keyframes", "load_mesh", "keyframe_texture", "keyframe_has_normals",
+__all__ = ["load_keyframes", "keyframe_files", "natural_key", "load_mesh", "keyframe_texture",
+           "keyframe_has_normals",
            "write_mesh", "write_sequence", "open_sequence", "folder_resolver", "MESH_SUFFIXES"]
 
 
 #: Formats that keep the vertex order of the file (STL is a triangle soup: no shared vertices).
 MESH_SUFFIXES = (".obj", ".ply", ".off", ".glb", ".gltf")
+
+
+def natural_key(name: str) -> tuple:
+    """Sort key of a file name in natural order: digits as numbers (frame-2 before frame-10).
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    tuple
+
+    Examples
+    --------
+    >>> sorted(["frame-10.ply", "frame-2.ply", "frame-1.ply"], key=natural_key)
+    ['frame-1.ply', 'frame-2.ply', 'frame-10.ply']
+    """
+    return tuple((0, int(part), "") if part.isdigit() else (1, 0, part.lower())
+                 for part in re.split(r"(\d+)", name) if part)
+
+
+def keyframe_files(folder: str | os.PathLike, suffixes: tuple[str, ...] = MESH_SUFFIXES
+                   ) -> list[Path]:
+    """The keyframe files of a folder, in natural order of their names (``frame-2`` before
+    ``frame-10``): every file with one of ``suffixes``; hidden files are left out.
+
+    Parameters
+    ----------
+    folder : path
+    suffixes : tuple of str, default: MESH_SUFFIXES
+
+    Returns
+    -------
+    list of Path
+
+    Raises
+    ------
+    KeyframeError
+        No such folder, or no such file in it.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise KeyframeError(f"{folder}: not a folder")
+    files = sorted((p for p in folder.iterdir() if p.is_file() and not p.name.startswith(".")
+                    and p.suffix.lower() in suffixes), key=lambda p: natural_key(p.name))
+    if not files:
+        raise KeyframeError(f"{folder}: no keyframe files ({', '.join(suffixes)}) in this "
+                            "folder")
+    return files
 
 
 def load_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
