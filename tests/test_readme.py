@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import concurrent.futures
 import os
 import re
 import subprocess
@@ -42,10 +43,15 @@ def test_shell_examples_run(clone_dir):
                 if line.startswith("morph ")]
     assert len(commands) >= 4
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
-    for command in commands:
-        result = subprocess.run(["bash", "-c", command], capture_output=True, text=True, env=env,
-                                timeout=300)
-        assert result.returncode == 0, (command, result.stderr)
-        assert result.stderr == "", (command, result.stderr)
+
+    def run(command: str):
+        return command, subprocess.run(["bash", "-c", command], capture_output=True, text=True,
+                                       env=env, timeout=300)
+
+    # Independent commands (each writes its own output): two at a time, as on two cores.
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        for command, result in pool.map(run, commands):
+            assert result.returncode == 0, (command, result.stderr)
+            assert result.stderr == "", (command, result.stderr)
     for name in ("tube.mp4", "cmp.gif", "tube-frames"):
         assert (clone_dir / name).exists()
