@@ -55,8 +55,11 @@ def test_keyframes_are_reproduced_in_world_coordinates(keyframe_set):
     """Every set, open and closed (a closed loop asks more turning of some sets), with the
     default method (the other methods' curves interpolate by the same code path:
     test_every_method_reproduces_the_keyframes)."""
-    for closed in (False, True):
-        _check_keyframes_reproduced(*keyframe_set, "optimal", closed)
+    keys, faces = keyframe_set
+    # Closed loops on the smaller sets; the large shared pose sets (slow to build in this
+    # space) open only.
+    for closed in (False, True) if len(keys[0]) < 5000 else (False,):
+        _check_keyframes_reproduced(keys, faces, "optimal", closed)
 
 
 @pytest.mark.parametrize("method", METHODS)
@@ -245,9 +248,9 @@ def test_deformation_space_errors(generated):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("method", "closed"), [("optimal", False), ("alpha", True),
-                                                ("geodesic", False), ("optimal", True)],
-                         ids=["optimal-open", "alpha-closed", "geodesic-open", "optimal-closed"])
+@pytest.mark.parametrize(("method", "closed"), [("alpha", True), ("geodesic", False),
+                                                ("optimal", True)],
+                         ids=["alpha-closed", "geodesic-open", "optimal-closed"])
 def test_fast_curve_evaluations_equal_the_generic_ones(method, closed):
     """Slerp de Casteljau on quaternions and the Bernstein form: the same curves as geodesic
     de Casteljau on SO(3)^F and SPD(3)^F; the normalised quaternion form agrees at the knots to

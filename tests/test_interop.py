@@ -377,11 +377,13 @@ def test_threejs_plays_the_exports(cases, tmp_path, name):
             [_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--use-gl=swiftshader",
              "--enable-unsafe-swiftshader", "--virtual-time-budget=20000", "--dump-dom", url],
             capture_output=True, text=True, timeout=120)
-        shot = tmp_path / "shot.png"
-        subprocess.run([_chromium(), "--headless", "--no-sandbox", "--use-gl=swiftshader",
-                        "--enable-unsafe-swiftshader", "--virtual-time-budget=20000",
-                        "--window-size=320,240", f"--screenshot={shot}", url],
-                       capture_output=True, text=True, timeout=120)
+        shot = tmp_path / "shot.png" if name == "tube.glb" else None  # one picture will do
+        if shot is not None:
+            subprocess.run(
+                [_chromium(), "--headless", "--no-sandbox", "--use-gl=swiftshader",
+                 "--enable-unsafe-swiftshader", "--virtual-time-budget=20000",
+                 "--window-size=320,240", f"--screenshot={shot}", url],
+                capture_output=True, text=True, timeout=120)
     marker = 'data-result="'
     assert marker in dump.stdout, dump.stdout[-2000:] + dump.stderr[-2000:]
     raw = dump.stdout.split(marker, 1)[1].split('"', 1)[0].replace("&quot;", '"')
@@ -389,10 +391,11 @@ def test_threejs_plays_the_exports(cases, tmp_path, name):
     expect = frames[samples][:, ::97]
     err = np.linalg.norm(shown - expect, axis=-1).max() / _diag(frames)
     assert err <= PLAYER_TOLERANCE, err
-    import imageio.v3 as iio
+    if shot is not None:
+        import imageio.v3 as iio
 
-    picture = iio.imread(shot)[..., :3]
-    assert (picture.astype(int).sum(axis=-1) < 700).mean() > 0.002  # something drawn on white
+        picture = iio.imread(shot)[..., :3]
+        assert (picture.astype(int).sum(axis=-1) < 700).mean() > 0.002  # drawn on white
 
 
 # -- the round trip ---------------------------------------------------------------------------

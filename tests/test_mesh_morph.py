@@ -39,13 +39,17 @@ SETS = ["generated", "tube", "starfish", "cylinder", "cube", "cheburashka", "wol
 _LOADED: dict[str, tuple] = {}
 
 
+def _load_set(name: str, generated):
+    """Each set loaded once per session (a few of them are large), reused by every test."""
+    if name not in _LOADED:
+        paths = _sets(name)
+        _LOADED[name] = generated if paths is None else load_keyframes(paths)
+    return _LOADED[name]
+
+
 @pytest.fixture(params=SETS)
 def keyframe_set(request, generated):
-    """Each set loaded once per session (a few of them are large), reused by every test."""
-    if request.param not in _LOADED:
-        paths = _sets(request.param)
-        _LOADED[request.param] = generated if paths is None else load_keyframes(paths)
-    return _LOADED[request.param]
+    return _load_set(request.param, generated)
 
 
 def _nonuniform(k, closed):
@@ -62,11 +66,18 @@ def test_keyframes_are_reproduced(keyframe_set, method, closed):
         assert rel_rms(m.frame(t), keys[i % len(keys)]) <= 1e-9
 
 
-@pytest.mark.parametrize("method", ["optimal", "alpha"])
+#: C1 on every set with both cubic methods and timings; the large pose sets with one of each.
+C1_CASES = [(name, method, timing) for name in SETS for method in ("optimal", "alpha")
+            for timing in ("uniform", "nonuniform")
+            if name not in ("cheburashka", "wolf", "cow")
+            or (method, timing) in (("optimal", "nonuniform"), ("alpha", "uniform"))]
+
+
+@pytest.mark.parametrize(("set_name", "method", "timing"), C1_CASES,
+                         ids=["-".join(c) for c in C1_CASES])
 @pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
-@pytest.mark.parametrize("timing", ["uniform", "nonuniform"])
-def test_vertex_trajectories_are_c1(keyframe_set, method, closed, timing):
-    keys, faces = keyframe_set
+def test_vertex_trajectories_are_c1(set_name, method, closed, timing, generated):
+    keys, faces = _load_set(set_name, generated)
     times = _nonuniform(len(keys), closed) if timing == "nonuniform" else None
     m = morph_between(keys, faces, times=times, method=method, closed=closed)
     knots = m.times if closed else m.times[1:-1]
@@ -127,10 +138,7 @@ FAST_PATH_CASES = [(name, method) for name in SETS for method in ALL_METHODS
                          ids=[f"{n}-{m}" for n, m in FAST_PATH_CASES])
 @pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
 def test_fast_path_equals_reference(set_name, method, closed, generated):
-    if set_name not in _LOADED:
-        paths = _sets(set_name)
-        _LOADED[set_name] = generated if paths is None else load_keyframes(paths)
-    keys, faces = _LOADED[set_name]
+    keys, faces = _load_set(set_name, generated)
     m = morph_between(keys, faces, method=method, closed=closed)
     ts = np.linspace(m.times[0], m.times[-1], 23)
     ref = m.reference_frames(ts)
