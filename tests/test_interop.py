@@ -264,10 +264,22 @@ def _node_module(name: str) -> Path | None:
 def test_khronos_validator_reports_nothing(cases, tmp_path):
     """0 errors and 0 warnings on every kind of glTF morph writes, textured OBJ keyframes and
     frame targets included."""
+    import trimesh
+
     extra = tmp_path / "frames.glb"
     assert main(["export", *map(str, example_keyframes("tube")), "-o", str(extra), "--targets",
                  "frames", "--frames", "12"]) == 0
-    files = [str(c[0]) for c in cases.values()] + [str(extra)]
+    textured = []  # keyframes with texture coordinates: TEXCOORD_0 in the file
+    for j, path in enumerate(example_keyframes("tube")):
+        mesh = trimesh.load(path, process=False, maintain_order=True)
+        uv = (mesh.vertices[:, :2] - mesh.vertices[:, :2].min(0)) / np.ptp(mesh.vertices[:, :2])
+        mesh.visual = trimesh.visual.TextureVisuals(uv=uv)
+        textured.append(tmp_path / f"uv-{j}.ply")
+        textured[-1].write_bytes(trimesh.exchange.ply.export_ply(mesh))
+    uv_out = tmp_path / "uv.gltf"
+    assert main(["export", *map(str, textured), "-o", str(uv_out)]) == 0
+    assert "TEXCOORD_0" in uv_out.read_text()
+    files = [str(c[0]) for c in cases.values()] + [str(extra), str(uv_out)]
     script = tmp_path / "validate.js"
     script.write_text(VALIDATE_JS)
     env = {**os.environ, "NODE_PATH": str(NODE_MODULES)}
