@@ -34,6 +34,19 @@ def small_tube(n_around: int = 12, n_along: int = 14):
     return v, np.array(faces)
 
 
+def write_keyframes(folder: Path, n: int = 3, name: str = "key") -> list[Path]:
+    """``n`` PLY keyframes of a small bending tube (``name-0.ply``, ...) in ``folder``."""
+    import trimesh
+
+    v, f = small_tube(6, 5)
+    paths = []
+    for j in range(n):
+        p = folder / f"{name}-{j}.ply"
+        trimesh.Trimesh(bend(v, 0.6 * j, 0.3 * j), f, process=False).export(p)
+        paths.append(p)
+    return paths
+
+
 def bend(v: np.ndarray, angle: float, twist: float = 0.0, bulge: float = 0.0) -> np.ndarray:
     """Bend a tube along z into an arc of the given total angle, twist it and bulge it."""
     z = v[:, 2] / 2.0

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
-from conftest import bend, default_sigint, interrupt_when_ready, small_tube
+from conftest import bend, default_sigint, interrupt_when_ready, small_tube, write_keyframes
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -32,16 +32,6 @@ TINY = ["--size", "32x32", "--quiet"]
 
 
 # -- the sandbox ----
-def write_keyframes(folder: Path, n: int = 3, name: str = "key") -> list[Path]:
-    v, f = small_tube(6, 5)
-    paths = []
-    for j in range(n):
-        p = folder / f"{name}-{j}.ply"
-        trimesh.Trimesh(bend(v, 0.6 * j, 0.3 * j), f, process=False).export(p)
-        paths.append(p)
-    return paths
-
-
 @pytest.fixture(scope="session")
 def cache_dir(tmp_path_factory):
     return tmp_path_factory.mktemp("cache")

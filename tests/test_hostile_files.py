@@ -21,8 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import trimesh
-from conftest import bend, small_tube
+from conftest import write_keyframes
 
 from morph import LandmarkMorph, MeshMorph, tangent_pca
 from morph.cli import main
@@ -56,21 +55,11 @@ def cli(capsys, args, code: int = 2) -> str:
     return err
 
 
-def keyframes(folder: Path, n: int = 3) -> list[Path]:
-    v, f = small_tube(6, 5)
-    paths = []
-    for j in range(n):
-        p = folder / f"key-{j}.ply"
-        trimesh.Trimesh(bend(v, 0.6 * j, 0.3 * j), f, process=False).export(p)
-        paths.append(p)
-    return paths
-
-
 @pytest.fixture(scope="module")
 def shape_key_file(tmp_path_factory) -> tuple[dict, bytes]:
     """The JSON and the buffer of a glTF with shape keys, written by morph."""
     folder = tmp_path_factory.mktemp("gltf")
-    keys = keyframes(folder)
+    keys = write_keyframes(folder)
     out = folder / "keys.glb"
     assert main(["export", *map(str, keys), "-o", str(out), "--frames", "4"]) == 0
     doc, buffers = read_gltf(out)
@@ -218,7 +207,7 @@ def test_distance_matrix_beyond_the_memory_is_refused_with_its_estimate(tmp_path
 
 
 def test_frame_targets_beyond_the_memory_are_refused_before_any_work(tmp_path, capsys):
-    keys = keyframes(tmp_path)
+    keys = write_keyframes(tmp_path)
     err = cli(capsys, ["export", *keys, "-o", tmp_path / "x.glb", "--targets", "frames",
                        "--frames", "90000"])
     assert "90,000 frame targets" in err and "GB of memory" in err
@@ -228,7 +217,7 @@ def test_frame_targets_beyond_the_memory_are_refused_before_any_work(tmp_path, c
 def test_frame_targets_are_exact_and_their_normals_need_no_fit(tmp_path):
     from morph.export.targets import morph_targets
 
-    m = MeshMorph.from_files(keyframes(tmp_path))
+    m = MeshMorph.from_files(write_keyframes(tmp_path))
     ts = m.sample_times(30)
     mt = morph_targets(m, ts, 24, kind="frames")
     np.testing.assert_array_equal(mt.weights, np.eye(30))
@@ -297,7 +286,7 @@ def test_plots_of_too_few_shapes_give_one_line(tmp_path, capsys):
 @pytest.mark.parametrize("address", ["ws://127.0.0.1:1", "tls://127.0.0.1:1",
                                      "ucx://127.0.0.1:1", "inproc://x", "tcp://:", "http://x"])
 def test_scheduler_addresses_other_than_tcp_are_refused_at_once(tmp_path, capsys, address):
-    keys = keyframes(tmp_path)
+    keys = write_keyframes(tmp_path)
     start = time.monotonic()
     err = cli(capsys, ["animate", *keys, "-o", tmp_path / "a.gif", "--size", "32x32",
                        "--frames", "4", "--scheduler", address])
@@ -418,7 +407,7 @@ def test_identical_shapes_have_no_modes(tmp_path, capsys):
 
 
 def test_unreachable_tolerance_is_refused(tmp_path, capsys):
-    keys = keyframes(tmp_path)
+    keys = write_keyframes(tmp_path)
     err = cli(capsys, ["export", *keys, "-o", tmp_path / "x.glb", "--tolerance", "1e-300"])
     assert "cannot be met" in err
     assert not (tmp_path / "x.glb").exists()
@@ -432,7 +421,7 @@ def test_a_signal_whose_exception_was_swallowed_still_stops_the_run(tmp_path, ca
     from morph.output import note_signal
     from morph.render import writers
 
-    keys = keyframes(tmp_path)
+    keys = write_keyframes(tmp_path)
     original = writers.GifWriter.append
     calls = []
 
@@ -466,7 +455,7 @@ def test_view_with_a_display_that_does_not_answer_gives_one_line(tmp_path, monke
         for display, expected in cases.items():
             monkeypatch.setenv("DISPLAY", display)
             assert expected in display_problem(timeout=1.0)
-        keys = keyframes(tmp_path)
+        keys = write_keyframes(tmp_path)
         env = {**os.environ, "DISPLAY": ":97", "WAYLAND_DISPLAY": "wayland-9"}
         proc = subprocess.run([EXE, "view", *map(str, keys)], capture_output=True,
                               text=True, timeout=60, env=env)
@@ -504,7 +493,7 @@ def test_procrustes_ids_with_line_breaks_keep_the_tps_valid(tmp_path, capsys):
 def test_jobs_beyond_the_cores_are_capped_with_a_warning(tmp_path, capsys):
     from morph.machine import available_cores
 
-    keys = keyframes(tmp_path)
+    keys = write_keyframes(tmp_path)
     err = cli(capsys, ["animate", *keys, "-o", tmp_path / "a.gif", "--size", "32x32",
                        "--frames", "4", "--jobs", "1000", "--quiet"], code=0)
     assert f"warning: --jobs 1000: this machine has {available_cores()}" in err
@@ -512,7 +501,7 @@ def test_jobs_beyond_the_cores_are_capped_with_a_warning(tmp_path, capsys):
 
 
 def test_uneven_times_warn_in_one_line_naming_them(tmp_path, capsys):
-    keys = keyframes(tmp_path)
+    keys = write_keyframes(tmp_path)
     with pytest.warns(InputWarning, match="keyframe times 0, 0.01, 1"):
         MeshMorph.from_files(keys, times=[0, 0.01, 1])
     with warnings.catch_warnings():

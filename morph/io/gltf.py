@@ -416,7 +416,12 @@ def load_shape_keys(path: str | os.PathLike, select: Sequence[str | int] | None 
         No mesh with morph targets, a primitive that is not triangles, targets whose vertex
         count differs from the base's, an unknown target name or index, any malformed value.
     """
-    doc, buffers = _load(path)
+    return _shape_keys(*_load(path), select)
+
+
+def _shape_keys(doc: _Doc, buffers: list[bytes], select: Sequence[str | int] | None = None
+                ) -> tuple[list[np.ndarray], np.ndarray, list[str]]:
+    """:func:`load_shape_keys` of a file already read."""
     name = doc.name
     m, mesh = _mesh_with_targets(doc)
     bases, deltas, faces, offset = [], [], [], 0
@@ -507,7 +512,11 @@ def load_weight_animation(path: str | os.PathLike) -> WeightAnimation | None:
     KeyframeError
         A malformed animation.
     """
-    doc, buffers = _load(path)
+    return _weight_animation(*_load(path))
+
+
+def _weight_animation(doc: _Doc, buffers: list[bytes]) -> WeightAnimation | None:
+    """:func:`load_weight_animation` of a file already read."""
     m, mesh = _mesh_with_targets(doc)
     n_targets = max(len(p.get("targets", [])) for p in mesh["primitives"])
     nodes = doc.get(doc.data, "nodes", list, "", [])
@@ -565,8 +574,9 @@ def load_gltf_keyframes(path: str | os.PathLike
     names : list of str
         "key 0 (0 s)", ... for an animation; "base" and the targets' names otherwise.
     """
-    keys, faces, names = load_shape_keys(path)
-    animation = load_weight_animation(path)
+    doc, buffers = _load(path)  # read and checked once for both
+    keys, faces, names = _shape_keys(doc, buffers)
+    animation = _weight_animation(doc, buffers)
     if animation is None or len(animation.times) < 2:
         return keys, faces, names
     base = keys[0]
