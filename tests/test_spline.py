@@ -289,3 +289,58 @@ def test_banded_development_is_within_its_bound(name, closed, uneven):
             scale = (np.abs(wts[i, (i + 1 + np.arange(nf_max)) % n]) @ lf
                      + np.abs(wts[i, (i - 1 - np.arange(nb_max)) % n]) @ lb)
             assert err[i] <= tol * scale * (1 + 1e-6) + 1e-14 * scale
+
+
+@pytest.mark.parametrize("name", ["SO3", "PowerSO3", "PowerSPD", "R3x2", "SPD3flat"])
+@pytest.mark.parametrize("closed", [False, True])
+def test_banded_products_equal_step_by_step_transports(name, closed):
+    """The flat (running sums) and framed (transport matrices composed into frames)
+    developments equal Horner's rule with one transport per step, including the blocks that
+    bound their memory (a tiny block size forces many)."""
+    import morph.curves.velocities as velocities
+
+    m = MANIFOLDS[name]
+    rng = np.random.default_rng(5)
+    n = 60
+    p = random_points(m, rng, n, 0.3)
+    times = np.r_[0.0, np.cumsum(rng.uniform(0.3, 2.0, n if closed else n - 1))]
+    wts = velocities.spline_slope_weights(times, closed)
+    fast = velocities.developed_velocities(m, p, wts, closed)
+
+    class StepByStep(type(m)):  # the same space without its shortcuts
+        flat = False
+        has_transport_matrices = False
+
+    slow_space = StepByStep.__new__(StepByStep)
+    slow_space.__dict__.update(m.__dict__)
+    slow_space.__dict__.update(flat=False, has_transport_matrices=False)
+    slow = velocities.developed_velocities(slow_space, p, wts, closed)
+    scale = np.abs(slow).max()
+    np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-13 * scale)
+    old = velocities.FRAMED_BLOCK_BYTES
+    try:
+        velocities.FRAMED_BLOCK_BYTES = 1  # blocks of 8 points
+        blocked = velocities.developed_velocities(m, p, wts, closed)
+    finally:
+        velocities.FRAMED_BLOCK_BYTES = old
+    np.testing.assert_allclose(blocked, slow, rtol=0, atol=1e-13 * scale)
+
+
+def test_so3_transport_by_direction_and_matrices():
+    """SO(3)'s transport given Log_x y equals the one that computes it, and its matrices act
+    the same; checked against scipy's Rotation: exp(-[eta]/2) omega."""
+    from scipy.spatial.transform import Rotation
+
+    from morph import SO3
+
+    m = SO3()
+    rng = np.random.default_rng(2)
+    x = Rotation.random(50, random_state=1).as_matrix()
+    eta = rng.normal(size=(50, 3)) * np.r_[1e-9, 1e-5, np.ones(48)][:, None]
+    y = m.exp(x, eta)
+    v = rng.normal(size=(50, 3))
+    oracle = Rotation.from_rotvec(-eta / 2).apply(v)
+    np.testing.assert_allclose(m.transport(x, y, v), oracle, atol=1e-13)
+    np.testing.assert_allclose(m.transport(x, y, v, direction=eta), oracle, atol=1e-14)
+    np.testing.assert_allclose((m.transport_matrices(x, eta) @ v[..., None])[..., 0], oracle,
+                               atol=1e-14)

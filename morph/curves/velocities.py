@@ -170,20 +170,99 @@ def developed_velocities(manifold: Manifold, p: np.ndarray, wts: np.ndarray, clo
     scale = float(np.abs(fwd).max())
     lengths = manifold.norm(p, fwd / (scale or 1.0))[: npts if closed else npts - 1]
     nf, nb = development_counts(wts, lengths, closed, tol)
+    if manifold.flat:
+        return _develop_framed(manifold, fwd, bwd, wts, nf, nb, closed, None)
+    if manifold.has_transport_matrices:
+        return _develop_framed(manifold, fwd, bwd, wts, nf, nb, closed,
+                               lambda k: manifold.transport_matrices(p[(k + 1) % npts],
+                                                                     bwd[(k + 1) % npts]))
     out = manifold.zero_vector(p)
     # Blocks of points, so that a batch of tangent vectors stays within ~32 MB.
     block = max(1, 2**22 // int(np.prod(manifold.tangent_shape)))
     for start in range(0, npts, block):
         items = np.arange(start, min(start + block, npts))
-        for sign, counts, steps in ((1, nf, fwd), (-1, nb, bwd)):
-            out[items] += _develop(manifold, p, steps, wts, items, counts[items], sign, closed)
+        for sign, counts, steps, back in ((1, nf, fwd, bwd), (-1, nb, bwd, fwd)):
+            out[items] += _develop(manifold, p, (steps, back), wts, items, counts[items], sign,
+                                   closed)
     return out
 
 
-def _develop(manifold: Manifold, p: np.ndarray, steps: np.ndarray, wts: np.ndarray,
-             items: np.ndarray, counts: np.ndarray, sign: int, closed: bool) -> np.ndarray:
+#: Working memory of one block of the framed development (see :func:`_develop_framed`).
+FRAMED_BLOCK_BYTES = 2**28
+
+
+def _develop_framed(manifold: Manifold, fwd: np.ndarray, bwd: np.ndarray, wts: np.ndarray,
+                    nf: np.ndarray, nb: np.ndarray, closed: bool, matrices) -> np.ndarray:
+    r"""The development as one banded product, when transports compose as matrices.
+
+    With :math:`T_k` the transport :math:`p_{k+1} \to p_k` and the frames
+    :math:`F_0 = I`, :math:`F_{k+1} = F_k T_k` (:math:`F_k` carries :math:`T_{p_k}M` into the
+    origin's tangent space along the polygon), the transport :math:`p_j \to p_i` along the
+    polygon is :math:`F_i^{-1} F_j` in both directions (a backward chord is minus the
+    transported forward one). So with :math:`g_m = F_m \Delta_m` and the running sums
+    :math:`G_j = \sum_{m<j} g_m`,
+
+    .. math::  w_i = F_i^{-1} \sum_j W_{ij} (G_j - G_i),
+
+    one sparse banded matrix times the (positions, dim) array G: no step-by-step transports.
+    Flat manifolds have :math:`F = I` (``matrices`` None). The frames are products of
+    isometries, so that the origin can be any position: each block of points takes its own
+    (the first of its window), which bounds the memory. On a closed curve the positions run
+    past the end (or before the start), the frames continuing round the loop.
+    """
+    import scipy.sparse as sp
+
+    n = len(fwd)
+    tshape = fwd.shape[1:]
+    size = int(np.prod(tshape))
+    per_position = 8 * (2 * size + (size * tshape[-1] if matrices is not None else 0))
+    reach = int(nf.max(initial=0) + nb.max(initial=0))
+    block = max(8, FRAMED_BLOCK_BYTES // per_position - reach)
+    out = np.empty_like(fwd)
+    for a in range(0, n, block):
+        b = min(a + block, n)
+        lo, hi = a - int(nb[a:b].max(initial=0)), b - 1 + int(nf[a:b].max(initial=0))
+        if not closed:
+            lo, hi = max(lo, 0), min(hi, n - 1)
+        pos = np.arange(lo, hi + 1)
+        g = fwd[pos[:-1] % n]  # the chord from position u to u + 1
+        frames = None
+        if matrices is not None:
+            # T_k = transport p_{k+1} -> p_k, in the direction Log_{p_{k+1}} p_k
+            steps = matrices(pos[:-1] % n)
+            frames = np.empty((len(pos),) + tshape + (tshape[-1],))
+            frames[0] = np.eye(tshape[-1])
+            for m in range(len(pos) - 1):
+                frames[m + 1] = frames[m] @ steps[m]
+            g = (frames[:-1] @ g[..., None])[..., 0]
+        running = np.concatenate([np.zeros((1, size)), np.cumsum(g.reshape(len(g), size),
+                                                                  axis=0)])
+        rows, cols, vals = [], [], []
+        for i in range(a, b):
+            s = np.r_[np.arange(-nb[i], 0), np.arange(1, nf[i] + 1)]
+            w = wts[i, (i + s) % n]
+            rows.append(np.full(len(s) + 1, i - a))
+            cols.append(np.r_[i + s, i] - lo)
+            vals.append(np.r_[w, -w.sum()])
+        band = sp.csr_matrix((np.concatenate(vals),
+                              (np.concatenate(rows), np.concatenate(cols))),
+                             shape=(b - a, len(pos)))
+        dev = np.asarray(band @ running).reshape((b - a,) + tshape)
+        if frames is not None:  # back into each point's own tangent space: F_i^T (isometries)
+            dev = (np.swapaxes(frames[np.arange(a, b) - lo], -1, -2) @ dev[..., None])[..., 0]
+        out[a:b] = dev
+    return out
+
+
+def _develop(manifold: Manifold, p: np.ndarray, chords: tuple[np.ndarray, np.ndarray],
+             wts: np.ndarray, items: np.ndarray, counts: np.ndarray, sign: int,
+             closed: bool) -> np.ndarray:
     """sum_{s=1}^{c_i} W_{i, i + sign s} q_{i + sign s}^(i) for the points ``items`` (counts
     c_i), by Horner's rule from the farthest chord inwards, one batched transport per step.
+
+    ``chords`` are (steps, back): the chords Log_{p_k} p_{k + sign} walked along, and the
+    reverse ones Log_{p_k} p_{k - sign}, which are the directions of the transports back
+    (p_{k + sign} -> p_k), so that no transport computes a Log again.
 
     A point with fewer steps than the longest has zero tails beyond its own: its part stays
     zero until its own steps begin (indices past an open curve's end are clamped and unused).
@@ -199,11 +278,12 @@ def _develop(manifold: Manifold, p: np.ndarray, steps: np.ndarray, wts: np.ndarr
         k = items + sign * u
         return k % n if closed else np.clip(k, 0, n - 1)
 
+    steps, back = chords
     part = along_tangent(manifold, tails[:, c - 1]) * steps[at(c - 1)]
     for u in range(c - 2, -1, -1):
         k, k1 = at(u), at(u + 1)
         part = (along_tangent(manifold, tails[:, u]) * steps[k]
-                + manifold.transport(p[k1], p[k], part))
+                + manifold.transport(p[k1], p[k], part, direction=back[k1]))
     return part
 
 

@@ -36,11 +36,18 @@ class Manifold:
         Shape of one tangent vector (its representation, see each manifold).
     dim : int
         Dimension of the manifold.
+    flat : bool
+        Zero curvature, with every tangent space in one representation and transport the
+        identity in it (R^n, SPD(n) under either of its metrics): a polygon's development is
+        then the running sum of its chords (Manifolds.jl's ``is_flat``).
     """
 
     point_shape: tuple[int, ...] = ()
     tangent_shape: tuple[int, ...] = ()
     dim: int = 0
+    flat: bool = False
+    #: Whether :meth:`transport_matrices` gives transports as small matrices (SO(3)).
+    has_transport_matrices: bool = False
 
     # -- to implement ------------------------------------------------------------------------
     def exp(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:  # pragma: no cover - interface
@@ -57,10 +64,21 @@ class Manifold:
         return np.sum(np.asarray(u) * np.asarray(v), axis=axes)
 
     def transport(
-        self, x: np.ndarray, y: np.ndarray, v: np.ndarray
+        self, x: np.ndarray, y: np.ndarray, v: np.ndarray, direction: np.ndarray | None = None
     ) -> np.ndarray:  # pragma: no cover - interface
-        """Move a tangent vector v at x to the tangent space at y, along the geodesic x -> y."""
+        """Move a tangent vector v at x to the tangent space at y, along the geodesic x -> y.
+
+        ``direction``, when the caller has it, is Log_x y: spaces whose transport needs it
+        (SO(3)) then skip computing it, the others ignore it (Manifolds.jl's
+        ``parallel_transport_direction``)."""
         raise NotImplementedError(f"{type(self).__name__} does not implement `transport`")
+
+    def transport_matrices(self, x: np.ndarray, direction: np.ndarray
+                           ) -> np.ndarray:  # pragma: no cover - interface
+        """The transport from x along the geodesic in ``direction`` to its end, as matrices
+        (..., d, d) acting on the last axis of the tangent representation; only where
+        ``has_transport_matrices`` (a space whose matrices would be large has none)."""
+        raise NotImplementedError(f"{type(self).__name__} has no transport matrices")
 
     def to_tangent(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Projection of an array onto the tangent space at x; default: v itself (spaces whose

@@ -27,6 +27,8 @@ class Euclidean(Manifold):
     array([0.5, 1. ])
     """
 
+    flat = True
+
     def __init__(self, *shape: int):
         if not shape or any(int(n) < 1 for n in shape):
             raise InvalidInputError(f"Euclidean needs positive sizes, got {shape}")
@@ -47,6 +49,7 @@ class Euclidean(Manifold):
         x = np.asarray(x, dtype=float)
         return x + self._times_to_point(t) * (np.asarray(y, dtype=float) - x)
 
-    def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray,
+                  direction: np.ndarray | None = None) -> np.ndarray:
         x, y, v = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (x, y, v)))
         return v.copy()

@@ -287,7 +287,8 @@ class KendallShapes(Manifold):
         ys = self.align(y, x)
         return 2.0 * np.arctan2(self.norm(x, x - ys), self.norm(x, x + ys))
 
-    def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray,
+                  direction: np.ndarray | None = None) -> np.ndarray:
         """Vector transport x -> y: parallel transport on the pre-shape sphere from x to y
         aligned onto x, projected onto the horizontal space there, then turned with y.
 

@@ -44,6 +44,8 @@ class Power(Manifold):
         self.point_shape = (self.count,) + manifold.point_shape
         self.tangent_shape = (self.count,) + manifold.tangent_shape
         self.dim = self.count * manifold.dim
+        self.flat = manifold.flat
+        self.has_transport_matrices = manifold.has_transport_matrices
 
     def __repr__(self) -> str:
         return f"Power({self.manifold!r}, {self.count})"
@@ -65,8 +67,12 @@ class Power(Manifold):
         t = np.asarray(t, dtype=float)
         return self.manifold.geodesic(x, y, t.reshape(t.shape + (1,)))
 
-    def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray) -> np.ndarray:
-        return self.manifold.transport(x, y, v)
+    def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray,
+                  direction: np.ndarray | None = None) -> np.ndarray:
+        return self.manifold.transport(x, y, v, direction)
+
+    def transport_matrices(self, x: np.ndarray, direction: np.ndarray) -> np.ndarray:
+        return self.manifold.transport_matrices(x, direction)
 
     def to_tangent(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
         return self.manifold.to_tangent(x, v)

@@ -113,6 +113,7 @@ class SO3(Manifold):
     point_shape = (3, 3)
     tangent_shape = (3,)
     dim = 3
+    has_transport_matrices = True
 
     def __repr__(self) -> str:
         return "SO3()"
@@ -132,12 +133,28 @@ class SO3(Manifold):
         rel = np.swapaxes(x, -1, -2) @ np.asarray(y, dtype=float)
         return np.linalg.norm(matrix_to_rotvec(rel), axis=-1)
 
-    def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray,
+                  direction: np.ndarray | None = None) -> np.ndarray:
         r"""Parallel transport along the geodesic from R to S, in body coordinates:
         :math:`\omega \mapsto \exp(-[\eta]_\times/2)\,\omega`, with
-        :math:`\eta = \operatorname{Log}_R S`."""
-        eta = self.log(x, y)
-        return (rotvec_to_matrix(-0.5 * eta) @ np.asarray(v, dtype=float)[..., None])[..., 0]
+        :math:`\eta = \operatorname{Log}_R S` (``direction`` when given).
+
+        Rodrigues' formula on the vector, with a = -eta/2 and theta = |a|:
+        :math:`\omega + \operatorname{sinc}\theta\, a \times \omega
+        + \tfrac12 \operatorname{sinc}^2(\theta/2)\, a \times (a \times \omega)`,
+        stable at theta = 0 (no 3×3 matrices built)."""
+        eta = self.log(x, y) if direction is None else np.asarray(direction, dtype=float)
+        v = np.asarray(v, dtype=float)
+        a = -0.5 * eta
+        theta = np.linalg.norm(a, axis=-1, keepdims=True)
+        av = np.cross(a, v)
+        return (v + np.sinc(theta / np.pi) * av
+                + 0.5 * np.sinc(theta / (2 * np.pi)) ** 2 * np.cross(a, av))
+
+    def transport_matrices(self, x: np.ndarray, direction: np.ndarray) -> np.ndarray:
+        """The transport along the geodesic from R in direction eta, as the rotation
+        matrices exp(-[eta]_x / 2) acting on body angular velocities."""
+        return rotvec_to_matrix(-0.5 * np.asarray(direction, dtype=float))
 
     def check_point(self, x: np.ndarray, name: str = "x") -> np.ndarray:
         """x as float64 rotation matrices; raise :class:`NotOnManifoldError` if not orthogonal

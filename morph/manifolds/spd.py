@@ -81,6 +81,8 @@ class SPD(Manifold):
            [0., 2.]])
     """
 
+    flat = True
+
     def __init__(self, n: int, metric: str = "log-euclidean"):
         if int(n) < 1:
             raise InvalidInputError(f"SPD needs n >= 1, got {n}")
@@ -88,33 +90,34 @@ class SPD(Manifold):
             raise InvalidInputError(f"`metric` must be one of {', '.join(METRICS)}, got "
                                     f"{metric!r}")
         self.n, self.metric = int(n), metric
-        self._flat = metric == "euclidean"
+        self._euclidean = metric == "euclidean"
         self.point_shape = (self.n, self.n)
         self.tangent_shape = (self.n, self.n)
         self.dim = self.n * (self.n + 1) // 2
 
     def __repr__(self) -> str:
-        return f"SPD({self.n})" if not self._flat else f"SPD({self.n}, metric='euclidean')"
+        return f"SPD({self.n})" if not self._euclidean else f"SPD({self.n}, metric='euclidean')"
 
     def exp(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
-        if self._flat:
+        if self._euclidean:
             return np.asarray(x, dtype=float) + np.asarray(v, dtype=float)
         return sym_exp(sym_log(np.asarray(x, dtype=float)) + np.asarray(v, dtype=float))
 
     def log(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        if self._flat:
+        if self._euclidean:
             return np.asarray(y, dtype=float) - np.asarray(x, dtype=float)
         return sym_log(np.asarray(y, dtype=float)) - sym_log(np.asarray(x, dtype=float))
 
     def geodesic(self, x: np.ndarray, y: np.ndarray, t: float | np.ndarray) -> np.ndarray:
-        if self._flat:
+        if self._euclidean:
             x = np.asarray(x, dtype=float)
             return x + self._times_to_point(t) * (np.asarray(y, dtype=float) - x)
         lx = sym_log(np.asarray(x, dtype=float))
         ly = sym_log(np.asarray(y, dtype=float))
         return sym_exp(lx + self._times_to_point(t) * (ly - lx))
 
-    def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray,
+                  direction: np.ndarray | None = None) -> np.ndarray:
         x, y, v = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (x, y, v)))
         return v.copy()
 

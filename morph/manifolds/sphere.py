@@ -89,7 +89,8 @@ class Sphere(Manifold):
         d, s = x - y, x + y
         return 2.0 * np.arctan2(np.sqrt(_dot(d, d)), np.sqrt(_dot(s, s)))
 
-    def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray,
+                  direction: np.ndarray | None = None) -> np.ndarray:
         r"""Parallel transport along the great circle from x to y:
         :math:`v - \frac{\langle y, v\rangle}{1 + \langle x, y\rangle}(x + y)`."""
         x = np.asarray(x, dtype=float)

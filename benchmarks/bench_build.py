@@ -1,0 +1,49 @@
+"""Building a morph against the number of keyframes (issue 23): deformation beside Kendall.
+
+    python benchmarks/bench_build.py [--repeat 3]
+
+Keyframes every 4th frame of the crane walking capture (10,002 vertices; see captures.py), or
+of the generated tube with 10,000 vertices when the capture is not cached: K = 7, 13, 25, 49
+(the capture has 175 frames: K = 44 at most there). Both morphs are built in turn in the same
+process on the same keyframes, best of ``--repeat``; one process, the default BLAS threads.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from _meshes import tube_keyframes
+from _timing import best_time
+from captures import load_capture
+
+from morph import MeshMorph
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    data = load_capture("crane")
+    if data is None:
+        print("crane not cached: the generated tube instead")
+        keys, faces = tube_keyframes(10_000, 49)
+        source = "tube"
+    else:
+        vertices, faces, _ = data
+        keys, source = list(vertices[::4]), "crane, every 4th frame"
+    print(f"{source}: {len(keys[0])} vertices, {len(faces)} faces")
+    print("| K | Kendall build s | deformation build s | ratio | deformation s per keyframe |")
+    print("|---|---|---|---|---|")
+    for k in (7, 13, 25, 49):
+        if k > len(keys):
+            continue
+        part = keys[:k]
+        kendall = best_time(lambda part=part: MeshMorph(part, faces), repeat=args.repeat)
+        deform = best_time(lambda part=part: MeshMorph(part, faces, space="deformation"),
+                           repeat=args.repeat)
+        print(f"| {k} | {kendall:.2f} | {deform:.2f} | {deform / kendall:.2f} | "
+              f"{deform / k:.3f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
