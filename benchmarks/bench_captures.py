@@ -9,13 +9,14 @@ For each cached sequence and spacing s, the keyframes are frames 0, s, 2s, ... o
 between is held out and predicted at its time. Errors, as percentages of the bounding-box
 diagonal of the true frames: raw RMS over vertices, RMS after the best similarity (Procrustes
 of the prediction onto the truth), and the mean relative edge-length error |l / l_true - 1|.
-Sequences that are not cached are skipped with a note. One process, the default threads.
+Sequences that are not cached are skipped with a note. "best" is the best of the four
+methods as they were (tension 0) by raw RMS; "default / best" the default's raw RMS over it.
+Quality only: nothing is timed here (bench_build.py times the builds).
 """
 
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 from captures import CAPTURES, load_capture
@@ -54,9 +55,17 @@ METHODS = {
     "linear": lambda k, f, t, c: VertexBlend(k, f, times=t, closed=c, method="linear"),
     "vertex spline": lambda k, f, t, c: VertexBlend(k, f, times=t, closed=c,
                                                     method="vertex-spline"),
-    "Kendall": lambda k, f, t, c: MeshMorph(k, f, times=t, closed=c, space="kendall"),
-    "deformation": lambda k, f, t, c: MeshMorph(k, f, times=t, closed=c, space="deformation"),
+    "Kendall": lambda k, f, t, c: MeshMorph(k, f, times=t, closed=c, space="kendall",
+                                            tension=0),
+    "deformation": lambda k, f, t, c: MeshMorph(k, f, times=t, closed=c, space="deformation",
+                                                tension=0),
+    "Kendall auto": lambda k, f, t, c: MeshMorph(k, f, times=t, closed=c, space="kendall"),
+    "deformation auto": lambda k, f, t, c: MeshMorph(k, f, times=t, closed=c,
+                                                     space="deformation"),
+    "default": lambda k, f, t, c: MeshMorph(k, f, times=t, closed=c),
 }
+#: The four methods the default is measured against (tension 0: the methods as they were).
+BASELINES = ("linear", "vertex spline", "Kendall", "deformation")
 
 
 def configurations(name: str, n_frames: int, spacings):
@@ -89,7 +98,7 @@ def main() -> None:
     args = ap.parse_args()
     spacings = [int(s) for s in args.spacings.split(",")]
     methods = args.methods.split(",")
-    print("| sequence | s | K | " + " | ".join(methods) + " | best | build s |")
+    print("| sequence | s | K | " + " | ".join(methods) + " | best | default / best |")
     print("|---|---|---|" + "---|" * (len(methods) + 2))
     for name in args.names:
         if load_capture(name) is None:
@@ -99,19 +108,23 @@ def main() -> None:
         for s, keys, faces, times, closed, ts, truth in configurations(
                 name, args.frames, gallop_spacings):
             e = unique_edges(faces)
-            cells, builds = [], []
-            results = {}
+            cells = []
+            results, chosen = {}, ""
             for m in methods:
-                start = time.perf_counter()
                 morph = METHODS[m](list(keys), faces, times, closed)
-                builds.append(time.perf_counter() - start)
                 results[m] = errors(morph.frames(ts), truth, e)
-            best = min(results, key=lambda m: results[m][1])
+                if m == "default":
+                    chosen = morph.space
+            base = [m for m in BASELINES if m in results]
+            best = min(base, key=lambda m: results[m][0]) if base else ""
             for m in methods:
                 raw, sim, edge = results[m]
-                cells.append(f"{raw:.2f} / {sim:.2f} / {edge:.2f}")
+                cells.append(f"{raw:.2f} / {sim:.2f} / {edge:.2f}"
+                             + (f" ({chosen})" if m == "default" else ""))
+            ratio = (f"{results['default'][0] / results[best][0]:.3f}"
+                     if best and "default" in results else "")
             print(f"| {name} | {s} | {len(keys)} | " + " | ".join(cells)
-                  + f" | {best} | " + " ".join(f"{b:.1f}" for b in builds) + " |", flush=True)
+                  + f" | {best} | {ratio} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -53,9 +53,10 @@ def build_compare(args, morph):
         return VertexBlend(list(keyframes), morph.faces, times=morph.times,
                            method=args.compare, closed=morph.closed)
     method = args.method if args.method not in BLENDS else "optimal"
+    tension = {} if args.tension is None else {"tension": args.tension}
     return MeshMorph(list(morph.keyframes), morph.faces, times=morph.times, method=method,
                      closed=morph.closed, weights=args.weights, pose=args.pose,
-                     space=args.compare)
+                     space=args.compare, **tension)
 
 
 def expand_folders(args) -> None:
@@ -115,9 +116,10 @@ def build_morph(args, keyframes=None):
         raise MorphError(
             f"--times: {len(args.times)} values for {len(items)} keyframes, expected "
             f"{expected}{' (with --closed, one more: the time of return)' if args.closed else ''}")
+    tension = {} if args.tension is None else {"tension": args.tension}
     morph = morph_between(items, faces, times=args.times, method=args.method,
                           closed=args.closed, weights=args.weights, pose=args.pose,
-                          space=args.space)
+                          space=args.space, **tension)
     # Outputs never overwrite the files named on the command line (shape keys included).
     morph.source_paths = tuple(Path(p) for p in keyframes)
     return morph

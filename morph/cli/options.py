@@ -17,8 +17,8 @@ from ..render import UP_AXES, Camera, RenderStyle
 
 #: What the shared plumbing (cli.inputs) reads from every command's arguments, for the commands
 #: that have no such option (filled in after parsing: every namespace then has them).
-COMMAND_DEFAULTS = {"shape_keys": None, "space": "kendall", "closed": False, "floor": False,
-                    "show_time": False, "weights_given": False}
+COMMAND_DEFAULTS = {"shape_keys": None, "space": "kendall", "tension": None, "closed": False,
+                    "floor": False, "show_time": False, "weights_given": False}
 
 #: Exit codes: bad input, and Ctrl-C.
 EXIT_USAGE = 2
@@ -74,6 +74,18 @@ def parse_pair(text: str) -> tuple[int, int]:
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected two numbers I,J, got {text!r}") from None
     return a, b
+
+
+def _tension(text: str) -> float | str:
+    if text == "auto":
+        return text
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected 'auto' or a number in [0, 1], got {text!r}")
+    return value
 
 
 def _times(text: str) -> list[float]:
@@ -149,6 +161,11 @@ def add_morph_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--space", default=SPACES[0], choices=SPACES,
                    help="shape space: kendall (global similarity removed) or deformation "
                         "(per-face rotations and stretches: limbs keep their length)")
+    g.add_argument("--tension", type=_tension, metavar="T|auto",
+                   help="scale the velocity at every keyframe by 1 - T, T in [0, 1]: 0 (the "
+                        "default) is the smooth spline, 1 stops at each keyframe (no "
+                        "overshoot); auto chooses it per curve by leave-one-out prediction "
+                        "of the keyframes")
     g.add_argument("--pose", default=POSES[0], choices=POSES,
                    help="interpolate position/size/orientation, or keep the first keyframe's")
     add_weights_option(g)

@@ -53,13 +53,15 @@ class PiecewiseBezier:
     def __init__(self, manifold: Manifold, times: ArrayLike, segments: Sequence[ArrayLike], *,
                  closed: bool = False,
                  method: str = "", alpha: np.ndarray | None = None,
-                 directions: np.ndarray | None = None):
+                 directions: np.ndarray | None = None, tension: np.ndarray | None = None,
+                 tension_choice=None):
         self.manifold = manifold
         self.times = np.asarray(times, dtype=float)
         self.segments = [np.asarray(s, dtype=float) for s in segments]
         self.closed = bool(closed)
         self.method = method
         self.alpha, self.directions = alpha, directions
+        self.tension, self.tension_choice = tension, tension_choice
 
     def __repr__(self) -> str:
         degrees = sorted({len(s) - 1 for s in self.segments})

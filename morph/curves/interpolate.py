@@ -31,11 +31,20 @@ differ in how the w_i are chosen:
 ``"geodesic"``
     Piecewise geodesic interpolation (degree 1): the C0 baseline.
 
+Tension (Kochanek & Bartels 1984): every smooth method's knot velocities can be scaled,
+w_i -> (1 - tau_i) w_i, tau_i in [0, 1]. tau = 0 is the method itself, exactly; tau = 1 stops at
+each knot: every segment then runs along the geodesic between its data points (its control
+points lie on it), eased in and out, so that nothing overshoots the data. The curve stays C1 and
+interpolating for every tension (one velocity per knot either way).
+:mod:`morph.curves.tension` chooses tau from the data by leave-one-out prediction.
+
 References
 ----------
 P.-Y. Gousenbourger, C. Samir, P.-A. Absil, *Piecewise-Bézier C1 interpolation on Riemannian
 manifolds with application to 2D shape morphing*, ICPR 2014 (and the 2014 slides *Interpolation on
 Riemannian manifolds with a C1 piecewise-Bézier path*).
+D. H. U. Kochanek, R. H. Bartels, *Interpolating splines with local tension, continuity, and
+bias control*, SIGGRAPH 1984.
 A. Arnould, P.-Y. Gousenbourger, C. Samir, P.-A. Absil, M. Canis, *Fitting smooth paths on
 Riemannian manifolds: endometrial surface reconstruction and preoperative MRI-based navigation*,
 GSI 2015.
@@ -47,6 +56,7 @@ the acceleration of a Bézier curve*, Front. Appl. Math. Stat. 4 (2018).
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 
 import numpy as np
@@ -55,9 +65,16 @@ from ..errors import InvalidInputError
 from ..manifolds import Manifold
 from ..types import ArrayLike
 from .composite import PiecewiseBezier, check_times
-from .velocities import VELOCITY_BUILDERS, KnotVelocities, chords
+from .tension import TensionChoice, leave_one_out_tension
+from .velocities import (
+    VELOCITY_BUILDERS,
+    KnotVelocities,
+    along_tangent,
+    chords,
+    developed_coordinates,
+)
 
-__all__ = ["interpolate", "METHODS"]
+__all__ = ["interpolate", "METHODS", "check_tension"]
 
 METHODS = ("optimal", "alpha", "geodesic")
 
@@ -84,6 +101,32 @@ def _check_directions(manifold: Manifold, p: np.ndarray, directions) -> np.ndarr
         raise InvalidInputError(
             f"`directions` must have shape ({len(p)}, {manifold.tangent_shape}), got {v.shape}")
     return manifold.to_tangent(p, v)
+
+
+def _auto_tension(manifold: Manifold, p: np.ndarray, times: np.ndarray,
+                  closed: bool) -> TensionChoice:
+    """The leave-one-out tension of the data developed into T_{p_0}M, with the manifold's
+    inner product there (:mod:`morph.curves.tension`)."""
+    coords = developed_coordinates(manifold, p, closed)
+
+    def gram(idx: np.ndarray) -> np.ndarray:
+        q = coords[idx]
+        return np.stack([manifold.inner(p[0], qa, q) for qa in q])
+
+    return leave_one_out_tension(gram, times, closed)
+
+
+def check_tension(tension, n_points: int) -> np.ndarray:
+    """Tension as an array of n_points values in [0, 1]; raise on anything else."""
+    try:
+        tau = np.broadcast_to(np.asarray(tension, dtype=float), (n_points,)).copy()
+    except (TypeError, ValueError):
+        raise InvalidInputError(
+            f"`tension` must be a number or {n_points} numbers in [0, 1], got {tension!r}"
+        ) from None
+    if not np.all((tau >= 0) & (tau <= 1)):
+        raise InvalidInputError(f"`tension` must lie in [0, 1], got {tension!r}")
+    return tau
 
 
 def assemble_segments(manifold: Manifold, p: np.ndarray, times: np.ndarray,
@@ -116,6 +159,7 @@ def interpolate(
     method: str = "optimal",
     closed: bool = False,
     directions: ArrayLike | None = None,
+    tension: float | ArrayLike = 0.0,
 ) -> PiecewiseBezier:
     """C1 piecewise-Bézier curve through points on a manifold.
 
@@ -133,6 +177,12 @@ def interpolate(
         Make a closed (periodic) curve.
     directions : array_like, shape (n_points, *tangent_shape), optional
         ``method="alpha"`` only: the directions v_i (the end ones are unused on open curves).
+    tension : float, array_like, shape (n_points,), or "auto", default: 0
+        Scale the knot velocities by (1 - tension), globally or per data point, each in
+        [0, 1] (see the module docstring); unused by ``"geodesic"`` and by two points of
+        an open curve (their geodesic). "auto": chosen by leave-one-out prediction of the
+        data (:func:`~morph.curves.tension.leave_one_out_tension`); the curve's
+        ``tension_choice`` then holds the figures.
 
     Returns
     -------
@@ -156,9 +206,18 @@ def interpolate(
         chords(manifold, p, closed)
         segments = [np.stack([p[i], p[(i + 1) % len(p)]]) for i in range(len(t) - 1)]
         return PiecewiseBezier(manifold, t, segments, closed=closed, method=method)
+    choice = None
+    if isinstance(tension, str) and tension == "auto":
+        choice = _auto_tension(manifold, p, t, closed)
+        tension = choice.tension
+    tau = check_tension(tension, len(p))
     if directions is not None:
         directions = _check_directions(manifold, p, directions)
     velocities = VELOCITY_BUILDERS[method](manifold, p, t, closed, directions)
+    if np.any(tau):
+        velocities = dataclasses.replace(
+            velocities, w=along_tangent(manifold, 1.0 - tau) * velocities.w)
     return PiecewiseBezier(manifold, t, assemble_segments(manifold, p, t, velocities),
                            closed=closed, method=method, alpha=velocities.alpha,
-                           directions=velocities.directions)
+                           directions=velocities.directions, tension=tau,
+                           tension_choice=choice)

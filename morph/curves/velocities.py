@@ -24,6 +24,7 @@ from .bezier import bernstein_gram
 
 __all__ = ["KnotVelocities", "VELOCITY_BUILDERS", "spline_slope_weights", "chords",
            "developed_velocities", "development_counts", "DEVELOPMENT_TOL",
+           "developed_coordinates",
            "default_directions", "alpha_coefficients",
            "segment_energy_terms", "along_tangent"]
 
@@ -91,6 +92,31 @@ def chords(manifold: Manifold, p: np.ndarray, closed: bool):
         fwd[:-1] = manifold.log(p[:-1], p[1:])
         bwd[1:] = manifold.log(p[1:], p[:-1])
     return fwd, bwd
+
+
+def developed_coordinates(manifold: Manifold, p: np.ndarray, closed: bool) -> np.ndarray:
+    """The data polygon developed into the first point's tangent space, shape
+    (K, *tangent_shape): running sums of the chords, each transported back along the polygon.
+
+    Exact for flat spaces (the points minus the first) and for spaces with transport matrices
+    (SO(3), composed into frames as in the framed development); elsewhere (spheres, Kendall's
+    aligned pre-shapes) the points' own coordinates minus the first, which agree with the
+    development to second order in the chords. Used to choose a tension
+    (:mod:`morph.curves.tension`), with the manifold's inner product at the first point.
+    """
+    n = len(p)
+    if not (manifold.flat or manifold.has_transport_matrices):
+        return manifold.to_tangent(p[0], p - p[:1])
+    fwd, bwd = chords(manifold, p, closed)
+    g = fwd[: n - 1]
+    if manifold.has_transport_matrices:
+        steps = manifold.transport_matrices(p[1:], bwd[1:])
+        frame = np.broadcast_to(np.eye(fwd.shape[-1]), steps.shape[1:]).copy()
+        g = g.copy()
+        for m in range(1, n - 1):
+            frame = frame @ steps[m - 1]
+            g[m] = (frame @ fwd[m][..., None])[..., 0]
+    return np.concatenate([np.zeros((1,) + fwd.shape[1:]), np.cumsum(g, axis=0)])
 
 
 def development_counts(wts: np.ndarray, lengths: np.ndarray, closed: bool,

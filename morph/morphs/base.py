@@ -24,6 +24,8 @@ import numpy as np
 from numpy.typing import DTypeLike
 
 from ..curves import PiecewiseBezier, check_times, interpolate
+from ..curves.interpolate import check_tension
+from ..curves.tension import TensionChoice
 from ..errors import InputWarning, InvalidInputError
 from ..geometry.texture import TextureCoordinates
 from ..geometry.weights import vertex_weights
@@ -128,6 +130,10 @@ class KeyframeMorph:
         Loop back to the first keyframe.
     weights : "area", "uniform" or array_like, default: "area"
         Vertex weights of the shape metric (see :func:`~morph.geometry.weights.vertex_weights`).
+    tension : float, array_like or "auto", default: 0
+        Knot velocities scaled by (1 - tension), globally or per keyframe, in [0, 1]
+        (:func:`morph.interpolate`); "auto": every curve of the morph chooses its own by
+        leave-one-out prediction of its keyframe values (:mod:`morph.curves.tension`).
 
     Attributes
     ----------
@@ -138,13 +144,18 @@ class KeyframeMorph:
     method : str
     source_paths : tuple of Path
         The keyframe files, if given as paths: outputs never overwrite them.
+    tension : ndarray, shape (K,), or "auto"
+        The tension given; with "auto" each curve chooses its own (its ``tension`` and
+        ``tension_choice``).
+    tension_choices : dict of str to TensionChoice
+        With "auto": each curve's choice, by the curve's name ("shape", "orientation", ...).
     """
 
     method: str = ""
 
     def __init__(self, keyframes: Sequence[MeshLike], faces: ArrayLike | None = None, *,
                  times: ArrayLike | None = None, closed: bool = False,
-                 weights: Weights = "area"):
+                 weights: Weights = "area", tension: float | ArrayLike | str = 0.0):
         keyframes = list(keyframes)
         vertices, self.faces = load_keyframes(keyframes, faces)
         self.source_paths = tuple(Path(k) for k in keyframes if isinstance(k, str | os.PathLike))
@@ -162,6 +173,14 @@ class KeyframeMorph:
         else:  # an array: cheap, so checked (and normalised) now
             self._weights_option = weights
             self.__dict__["weights"] = vertex_weights(vertices, self.faces, weights)
+        self.tension_choices: dict[str, TensionChoice] = {}
+        if isinstance(tension, str):
+            if tension != "auto":
+                raise InvalidInputError(
+                    f"`tension` must be 'auto' or numbers in [0, 1], got {tension!r}")
+            self.tension: np.ndarray | str = tension
+        else:
+            self.tension = check_tension(tension, len(vertices))
 
     @classmethod
     def from_files(cls, paths: Iterable[str | os.PathLike], **options):
@@ -187,11 +206,15 @@ class KeyframeMorph:
         return vertex_weights(list(self.keyframes), self.faces, self._weights_option)
 
     def curve_through(self, points: ArrayLike, manifold: Manifold,
-                      method: str | None = None) -> PiecewiseBezier:
-        """The C1 curve through ``points`` at the keyframe times (this morph's method and
-        closure unless ``method`` is given)."""
-        return interpolate(manifold, points, times=self.times, method=method or self.method,
-                           closed=self.closed)
+                      method: str | None = None, name: str = "") -> PiecewiseBezier:
+        """The C1 curve through ``points`` at the keyframe times (this morph's method,
+        closure and tension unless ``method`` is given); a tension chosen for it is recorded
+        in ``tension_choices[name]``."""
+        curve = interpolate(manifold, points, times=self.times, method=method or self.method,
+                            closed=self.closed, tension=self.tension)
+        if curve.tension_choice is not None:
+            self.tension_choices[name or repr(manifold)] = curve.tension_choice
+        return curve
 
     # -- evaluation ------------------------------------------------------------------------------
     @property

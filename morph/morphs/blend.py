@@ -12,6 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..curves.tension import leave_one_out_tension
 from ..errors import InvalidInputError
 from ..manifolds import Euclidean
 from ..types import ArrayLike, MeshLike, Weights
@@ -38,6 +39,9 @@ class VertexBlend(KeyframeMorph):
         As for :class:`~morph.morphs.base.KeyframeMorph` (``weights`` only matter to
         :meth:`shapes`).
     method : {"linear", "vertex-spline"}, default: "linear"
+    tension : float, array_like or "auto", default: 0
+        ``"vertex-spline"`` only (see :class:`~morph.morphs.base.KeyframeMorph`): 0 keeps the
+        baseline the plain natural spline.
 
     Attributes
     ----------
@@ -47,13 +51,21 @@ class VertexBlend(KeyframeMorph):
 
     def __init__(self, keyframes: Sequence[MeshLike], faces: ArrayLike | None = None, *,
                  times: ArrayLike | None = None, method: str = "linear", closed: bool = False,
-                 weights: Weights = "area"):
+                 weights: Weights = "area", tension: float | ArrayLike | str = 0.0):
         if method not in BLENDS:
             raise InvalidInputError(f"`method` must be one of {', '.join(BLENDS)}, got {method!r}")
-        super().__init__(keyframes, faces, times=times, closed=closed, weights=weights)
         self.method = method
+        super().__init__(keyframes, faces, times=times, closed=closed, weights=weights,
+                         tension=tension)
         k = len(self.keyframes)
-        self.blend_curve = self.curve_through(np.eye(k), Euclidean(k), self._curve_method)
+        if isinstance(self.tension, str):  # "auto": chosen on the keyframes, not on the blend
+            rows = (self.keyframes * np.sqrt(self.weights)[:, None]).reshape(k, -1)
+            rows = rows - rows.mean(axis=0)
+            choice = leave_one_out_tension(rows @ rows.T, self.times, self.closed)
+            self.tension_choices["vertices"] = choice
+            self.tension = np.full(k, choice.tension)
+        self.blend_curve = self.curve_through(np.eye(k), Euclidean(k), self._curve_method,
+                                             "blend")
         check_excursion(self.blend_curve, lambda w: np.abs(w).max(axis=1), MAX_BLEND_WEIGHT,
                         "a vertex's blend weight", "method 'linear'")
 

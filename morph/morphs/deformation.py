@@ -145,8 +145,8 @@ class DeformationField:
         own sizes; the first is the reference X0.
     faces : ndarray, shape (M, 3)
     curve_through : callable
-        ``curve_through(points, manifold, method=None)``: the morph's C1 curve builder (its
-        times, method and closure).
+        ``curve_through(points, manifold, method=None, name="")``: the morph's C1 curve
+        builder (its times, method, closure and tension).
     closed : bool
         Whether the morph loops (the last keyframe is then followed by the first).
     labels : sequence of str
@@ -170,11 +170,13 @@ class DeformationField:
         # Cubic segments as normalised quaternion Béziers with the slerp curve's end points
         # and velocities: C1 at the same junctions, no trigonometry per face and frame.
         self.rotation_curve = QuaternionCurve(
-            curve_through(rotations, Power(SO3(), len(faces))), form="normalised")
+            curve_through(rotations, Power(SO3(), len(faces)), name="rotations"),
+            form="normalised")
         # Stretches with the flat metric of SPD(3): arithmetic in-betweens keep a bending
         # limb's compressed side at its length (see morph.manifolds.spd).
         stretch = _keep_positive(
-            curve_through(stretches, Power(SPD(3, metric="euclidean"), len(faces))))
+            curve_through(stretches, Power(SPD(3, metric="euclidean"), len(faces)),
+                          name="stretches"))
         self.stretch_curve = BernsteinCurve(stretch)
         # The Poisson system, on the reference mesh.
         grad = igl.grad(x0, faces)  # (3F, N): all x-derivatives, then y, then z
@@ -201,7 +203,8 @@ class DeformationField:
             raise KeyframeError(f"the deformation space's system cannot be factorised ({exc})"
                                 ) from None
         means = np.stack([_component_means(y, self.labels) for y in keyframes])
-        self.mean_curve = curve_through(means, Euclidean(*means.shape[1:]))
+        self.mean_curve = curve_through(means, Euclidean(*means.shape[1:]),
+                                        name="components")
 
     @staticmethod
     def _polar_parts(keyframes, faces, area, closed: bool, labels):

@@ -34,7 +34,7 @@ def morph_between(keyframes: Sequence[MeshLike], faces: ArrayLike | None = None,
     pose, space : str
         :class:`MeshMorph` only.
     **options
-        ``times``, ``closed``, ``weights``.
+        ``times``, ``closed``, ``weights``, ``tension`` (each class's default when absent).
 
     Returns
     -------

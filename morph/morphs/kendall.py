@@ -55,7 +55,8 @@ def gauge_curves(space: KendallShapes, aligned: np.ndarray, curve_through, metho
     space : KendallShapes
     aligned : ndarray, shape (K, k, d)
     curve_through : callable
-        ``curve_through(points, manifold, method)``: the C1 curve at the keyframe times.
+        ``curve_through(points, manifold, method, name)``: the C1 curve at the keyframe
+        times.
     method : str
 
     Returns
@@ -68,13 +69,13 @@ def gauge_curves(space: KendallShapes, aligned: np.ndarray, curve_through, metho
         Consecutive shapes at the maximal distance (no unique geodesic).
     """
     try:
-        shape = curve_through(aligned, space, method)
+        shape = curve_through(aligned, space, method, "shape")
     except CutLocusError:
         raise KeyframeError(
             "two consecutive keyframes are at the maximal shape distance, where the "
             "shape-space geodesic is not unique; add a keyframe in between") from None
     reference = curve_through(aligned, Euclidean(*aligned.shape[1:]),
-                              "geodesic" if method == "geodesic" else "optimal")
+                              "geodesic" if method == "geodesic" else "optimal", "gauge")
     return shape, reference
 
 
@@ -118,7 +119,8 @@ class KendallMorph(PosedMorph):
         shape, reference = gauge_curves(full, self.aligned_preshapes, self.curve_through,
                                         self.method)
         self.segments = SegmentSpans(shape, reference, self.weights)
-        self.log_size_curve = self.curve_through(np.log(self.sizes)[:, None], Euclidean(1))
+        self.log_size_curve = self.curve_through(np.log(self.sizes)[:, None], Euclidean(1),
+                                                 name="size")
         lo, hi = np.log(self.sizes.min()), np.log(self.sizes.max())
         self.excursion_warnings.append(check_excursion(
             self.log_size_curve,

@@ -109,7 +109,7 @@ class LandmarkMorph:
         else:
             self._blend = None
             self._shape, self._reference = gauge_curves(
-                self.space, aligned, lambda x, space, how=method: interpolate(
+                self.space, aligned, lambda x, space, how=method, name="": interpolate(
                     space, x, times=self.times, method=how, closed=self.closed), method)
             self._log_size = interpolate(Euclidean(1), np.log(sizes)[:, None],
                                          times=self.times, method=method, closed=self.closed)

@@ -38,7 +38,7 @@ class MeshMorph(abc.ABC):  # noqa: B024 - a factory and a type, no abstract meth
         Kendall shape space (:class:`~morph.morphs.kendall.KendallMorph`) or the deformation
         space (:class:`~morph.morphs.deformation_morph.DeformationMorph`).
     **options
-        ``times``, ``method``, ``closed``, ``weights``, ``pose``: see
+        ``times``, ``method``, ``closed``, ``weights``, ``pose``, ``tension``: see
         :class:`~morph.morphs.kendall.KendallMorph`.
 
     Examples

@@ -69,6 +69,8 @@ class PosedMorph(KeyframeMorph):
         See :class:`~morph.morphs.base.KeyframeMorph`.
     method : {"optimal", "alpha", "geodesic"}, default: "optimal"
     pose : {"interpolate", "fixed"}, default: "interpolate"
+    tension : float, array_like or "auto", default: 0
+        See :class:`~morph.morphs.base.KeyframeMorph`.
 
     Attributes
     ----------
@@ -86,15 +88,18 @@ class PosedMorph(KeyframeMorph):
 
     def __init__(self, keyframes: Sequence[MeshLike], faces: ArrayLike | None = None, *,
                  times: ArrayLike | None = None, method: str = "optimal", closed: bool = False,
-                 weights: Weights = "area", pose: str = "interpolate"):
+                 weights: Weights = "area", pose: str = "interpolate",
+                 tension: float | ArrayLike | str = 0.0):
         if method not in METHODS:
             raise InvalidInputError(
                 f"`method` must be one of {', '.join(METHODS)}, got {method!r} (the vertex "
                 "blends 'linear' and 'vertex-spline' are VertexBlend)")
         if pose not in POSES:
             raise InvalidInputError(f"`pose` must be one of {', '.join(POSES)}, got {pose!r}")
-        super().__init__(keyframes, faces, times=times, closed=closed, weights=weights)
-        self.method, self.pose = method, pose
+        self.method = method  # before the tension is chosen
+        super().__init__(keyframes, faces, times=times, closed=closed, weights=weights,
+                         tension=tension)
+        self.pose = pose
         full = KendallShapes(self.n_vertices, weights=self.weights)
         self.centroids = full.centroid(self.keyframes)
         centred = self.keyframes - self.centroids[:, None, :]
@@ -114,7 +119,7 @@ class PosedMorph(KeyframeMorph):
 
     def _build_pose_curves(self) -> None:
         """C1 curves of the keyframes' centroids (R^3) and orientations (SO(3))."""
-        self.centroid_curve = self.curve_through(self.centroids, Euclidean(3))
+        self.centroid_curve = self.curve_through(self.centroids, Euclidean(3), name="position")
         # In units of the largest size (coordinates may be ~1e200: no squares of them).
         unit = float(self.sizes.max())
         box_lo, box_hi = self.centroids.min(axis=0) / unit, self.centroids.max(axis=0) / unit
@@ -127,7 +132,8 @@ class PosedMorph(KeyframeMorph):
             "the position (outside the keyframes' positions, relative to their extent)",
             "method 'geodesic'", warn_at=WARN_EXCURSION_POSITION))
         try:
-            self.orientation_curve = self.curve_through(self.orientations, SO3())
+            self.orientation_curve = self.curve_through(self.orientations, SO3(),
+                                                        name="orientation")
         except CutLocusError:
             raise KeyframeError(
                 "two consecutive keyframes are turned by a half-turn relative to each other: "
