@@ -59,9 +59,10 @@ METHODS = {
                                             tension=0),
     "deformation": lambda k, f, t, c: MeshMorph(k, f, times=t, closed=c, space="deformation",
                                                 tension=0),
-    "Kendall auto": lambda k, f, t, c: MeshMorph(k, f, times=t, closed=c, space="kendall"),
+    "Kendall auto": lambda k, f, t, c: MeshMorph(k, f, times=t, closed=c, space="kendall",
+                                                 tension="auto"),
     "deformation auto": lambda k, f, t, c: MeshMorph(k, f, times=t, closed=c,
-                                                     space="deformation"),
+                                                     space="deformation", tension="auto"),
     "default": lambda k, f, t, c: MeshMorph(k, f, times=t, closed=c),
 }
 #: The four methods the default is measured against (tension 0: the methods as they were).

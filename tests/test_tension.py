@@ -97,7 +97,7 @@ def _brute_force_loo(x, times, closed, tau, probes):
 
 
 @pytest.mark.parametrize("closed", [False, True])
-@pytest.mark.parametrize("n", [4, 9, 20, 70])
+@pytest.mark.parametrize("n", [6, 9, 20, 70])
 def test_auto_tension_is_the_brute_force_leave_one_out_optimum(closed, n):
     """The closed-form criterion equals left-out curves built one by one (within the window:
     far keyframes weigh below 3e-5), and its tension beats every tension of a grid."""
@@ -105,7 +105,7 @@ def test_auto_tension_is_the_brute_force_leave_one_out_optimum(closed, n):
     x = np.cumsum(rng.normal(size=(n, 4)), axis=0) + np.sin(np.arange(n))[:, None]
     times = _times(rng, n, closed)
     choice = leave_one_out_tension(x @ x.T, times, closed)
-    probes = np.arange(n) if closed else np.arange(1, n - 1)
+    probes = np.arange(n) if closed else np.arange(2, n - 2)
     if len(probes) > MAX_PROBES:
         probes = probes[np.linspace(0, len(probes) - 1, MAX_PROBES).round().astype(int)]
     assert choice.probes == len(probes) and choice.informative
@@ -121,11 +121,17 @@ def test_auto_tension_is_the_brute_force_leave_one_out_optimum(closed, n):
     assert again == choice  # reproducible: no randomness
 
 
-def test_three_even_keyframes_cannot_tell_and_take_the_fallback():
-    x = np.random.default_rng(4).normal(size=(3, 5))
-    for closed, times in ((False, [0, 1, 2]), (True, [0, 1, 2, 3])):
+def test_too_few_keyframes_cannot_tell_and_take_the_fallback():
+    """Open curves of fewer than five keyframes keep the method (0); a loop of three even
+    keyframes, whose left-out prediction is the same for every tension, is eased (1)."""
+    rng = np.random.default_rng(4)
+    for closed, times, expected in (
+            (False, [0, 1, 2], 0.0), (False, [0, 1, 2.5, 3], 0.0), (True, [0, 1, 2, 3], 1.0)):
+        x = rng.normal(size=(len(times) - closed, 5))
         choice = leave_one_out_tension(x @ x.T, np.array(times, float), closed)
-        assert not choice.informative and choice.tension == 1.0
+        assert not choice.informative and choice.tension == expected
+    x = rng.normal(size=(3, 5))
+    assert leave_one_out_tension(x @ x.T, np.arange(4.0), True, fallback=0.25).tension == 0.25
 
 
 def test_auto_tension_of_a_mesh_morph(generated):
@@ -137,6 +143,6 @@ def test_auto_tension_of_a_mesh_morph(generated):
     m2 = MeshMorph(keys, faces, tension="auto", closed=False)
     np.testing.assert_array_equal(m.frames([0.3, 1.7]), m2.frames([0.3, 1.7]))
     d = MeshMorph(keys, faces, tension="auto", space="deformation")
-    assert {"rotations", "stretches"} <= set(d.tension_choices)
+    assert "shape" in d.tension_choices  # one tension for the field, from its vertices
     with pytest.raises(InvalidInputError, match="tension"):
         MeshMorph(keys, faces, tension="loose")

@@ -65,13 +65,12 @@ from ..errors import InvalidInputError
 from ..manifolds import Manifold
 from ..types import ArrayLike
 from .composite import PiecewiseBezier, check_times
-from .tension import TensionChoice, leave_one_out_tension
+from .tension import curve_tension
 from .velocities import (
     VELOCITY_BUILDERS,
     KnotVelocities,
     along_tangent,
     chords,
-    developed_coordinates,
 )
 
 __all__ = ["interpolate", "METHODS", "check_tension"]
@@ -101,19 +100,6 @@ def _check_directions(manifold: Manifold, p: np.ndarray, directions) -> np.ndarr
         raise InvalidInputError(
             f"`directions` must have shape ({len(p)}, {manifold.tangent_shape}), got {v.shape}")
     return manifold.to_tangent(p, v)
-
-
-def _auto_tension(manifold: Manifold, p: np.ndarray, times: np.ndarray,
-                  closed: bool) -> TensionChoice:
-    """The leave-one-out tension of the data developed into T_{p_0}M, with the manifold's
-    inner product there (:mod:`morph.curves.tension`)."""
-    coords = developed_coordinates(manifold, p, closed)
-
-    def gram(idx: np.ndarray) -> np.ndarray:
-        q = coords[idx]
-        return np.stack([manifold.inner(p[0], qa, q) for qa in q])
-
-    return leave_one_out_tension(gram, times, closed)
 
 
 def check_tension(tension, n_points: int) -> np.ndarray:
@@ -208,7 +194,7 @@ def interpolate(
         return PiecewiseBezier(manifold, t, segments, closed=closed, method=method)
     choice = None
     if isinstance(tension, str) and tension == "auto":
-        choice = _auto_tension(manifold, p, t, closed)
+        choice = curve_tension(manifold, p, t, closed)
         tension = choice.tension
     tau = check_tension(tension, len(p))
     if directions is not None:

@@ -29,11 +29,15 @@ On a manifold the criterion is applied to the data polygon developed into one ta
 the Euclidean one: every curve of a morph (shape, size, position, orientation, per-face
 rotations and stretches) chooses its own tension from its own data.
 
-When leaving keyframes out cannot tell (C = 0: three keyframes evenly spaced, whose
-left-out prediction is the same for every tension), the tension is ``fallback``, 1 by
-default: with nothing to say how fast the data are passed, the curve that assumes least, the
-one that never leaves the geodesics between them. (Measured on captured gallops sampled three
-times a cycle: every cubic overshoots, the eased curve does best; ``benchmarks/RESULTS.md``.)
+On an open curve only keyframes with two others on each side are left out (the left-out
+segment is then an inner one; next to the ends the natural end conditions, not the data,
+shape it): an open curve needs five keyframes to be judged. When leaving keyframes out cannot
+tell (fewer keyframes, or C = 0: three keyframes evenly spaced round a loop, whose left-out
+prediction is the same for every tension), the tension is ``fallback``: by default 0 (the
+method itself) for an open curve, and 1 for a loop of three keyframes: a cycle sampled three
+times is at the edge of what any curve can resolve, and the one that assumes least never
+leaves the geodesics between its keyframes (measured on captured gallops sampled three times
+a cycle: every cubic overshoots, the eased curve does best; ``benchmarks/RESULTS.md``).
 
 References
 ----------
@@ -48,9 +52,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .velocities import spline_slope_weights
+from ..manifolds import Manifold
+from .velocities import developed_coordinates, spline_slope_weights
 
-__all__ = ["TensionChoice", "leave_one_out_tension", "WINDOW", "MAX_PROBES"]
+__all__ = ["TensionChoice", "leave_one_out_tension", "curve_tension", "WINDOW", "MAX_PROBES"]
 
 #: Keyframes on each side of a probe that its left-out curve is built from (the spline's
 #: weights beyond are below 0.27^8 = 3e-5 of the nearest: enough to choose a tension).
@@ -135,7 +140,7 @@ def _probe(times: np.ndarray, closed: bool, j: int) -> tuple[np.ndarray, np.ndar
 
 
 def leave_one_out_tension(gram, times: np.ndarray, closed: bool,
-                          fallback: float = 1.0) -> TensionChoice:
+                          fallback: float | None = None) -> TensionChoice:
     """The tension whose left-out predictions of the keyframes are best (module docstring).
 
     Parameters
@@ -147,8 +152,9 @@ def leave_one_out_tension(gram, times: np.ndarray, closed: bool,
     times : ndarray
         The knot times (K + 1 entries when closed).
     closed : bool
-    fallback : float
-        The tension when the keyframes cannot tell.
+    fallback : float, optional
+        The tension when the keyframes cannot tell; default 1 for a closed curve, 0 for an
+        open one (see the module docstring).
 
     Returns
     -------
@@ -163,7 +169,11 @@ def leave_one_out_tension(gram, times: np.ndarray, closed: bool,
 
         def block(idx: np.ndarray) -> np.ndarray:
             return full[np.ix_(idx, idx)]
-    candidates = np.arange(n) if closed else np.arange(1, n - 1)
+    if fallback is None:
+        fallback = 1.0 if closed else 0.0
+    # Open curves: only keyframes with two others on each side, so that the left-out segment
+    # is an inner one of the remaining curve (not shaped by the natural end conditions).
+    candidates = np.arange(n) if closed else np.arange(2, n - 2)
     if (closed and n < 3) or len(candidates) == 0:
         return TensionChoice(float(fallback), 0.0, 0.0, 0.0, False, 0)
     if len(candidates) > MAX_PROBES:
@@ -188,3 +198,18 @@ def leave_one_out_tension(gram, times: np.ndarray, closed: bool,
 
     return TensionChoice(1.0 - u, rms(u), rms(1.0), rms(0.0), bool(informative),
                          len(candidates))
+
+
+def curve_tension(manifold: Manifold, points: np.ndarray, times: np.ndarray,
+                  closed: bool) -> TensionChoice:
+    """The leave-one-out tension of data points on a manifold: the criterion on the data
+    developed into T_{p_0}M (:func:`~morph.curves.velocities.developed_coordinates`), with the
+    manifold's inner product there. What ``interpolate(..., tension="auto")`` uses."""
+    p = np.asarray(points, dtype=float)
+    coords = developed_coordinates(manifold, p, closed)
+
+    def gram(idx: np.ndarray) -> np.ndarray:
+        q = coords[idx]
+        return np.stack([manifold.inner(p[0], qa, q) for qa in q])
+
+    return leave_one_out_tension(gram, np.asarray(times, dtype=float), closed)

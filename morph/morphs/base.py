@@ -25,7 +25,7 @@ from numpy.typing import DTypeLike
 
 from ..curves import PiecewiseBezier, check_times, interpolate
 from ..curves.interpolate import check_tension
-from ..curves.tension import TensionChoice
+from ..curves.tension import TensionChoice, leave_one_out_tension
 from ..errors import InputWarning, InvalidInputError
 from ..geometry.texture import TextureCoordinates
 from ..geometry.weights import vertex_weights
@@ -206,15 +206,30 @@ class KeyframeMorph:
         return vertex_weights(list(self.keyframes), self.faces, self._weights_option)
 
     def curve_through(self, points: ArrayLike, manifold: Manifold,
-                      method: str | None = None, name: str = "") -> PiecewiseBezier:
+                      method: str | None = None, name: str = "",
+                      tension: float | ArrayLike | str | None = None) -> PiecewiseBezier:
         """The C1 curve through ``points`` at the keyframe times (this morph's method,
-        closure and tension unless ``method`` is given); a tension chosen for it is recorded
-        in ``tension_choices[name]``."""
+        closure and tension unless given); a tension chosen for it is recorded in
+        ``tension_choices[name]``."""
         curve = interpolate(manifold, points, times=self.times, method=method or self.method,
-                            closed=self.closed, tension=self.tension)
+                            closed=self.closed,
+                            tension=self.tension if tension is None else tension)
         if curve.tension_choice is not None:
             self.tension_choices[name or repr(manifold)] = curve.tension_choice
         return curve
+
+    def vertex_tension(self, vertices: np.ndarray) -> TensionChoice:
+        """The leave-one-out tension of vertex positions (K, N, 3) under this morph's vertex
+        weights (:func:`~morph.curves.tension.leave_one_out_tension`): for curves whose own
+        coordinates are not what users see (blend weights, per-face rotations)."""
+        k = len(vertices)
+        rows = (vertices * np.sqrt(self.weights)[:, None]).reshape(k, -1)
+        rows = rows - rows.mean(axis=0)  # differences only: no large offsets squared
+
+        def gram(idx: np.ndarray) -> np.ndarray:
+            return rows[idx] @ rows[idx].T
+
+        return leave_one_out_tension(gram, self.times, self.closed)
 
     # -- evaluation ------------------------------------------------------------------------------
     @property

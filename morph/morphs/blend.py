@@ -12,7 +12,6 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..curves.tension import leave_one_out_tension
 from ..errors import InvalidInputError
 from ..manifolds import Euclidean
 from ..types import ArrayLike, MeshLike, Weights
@@ -59,9 +58,7 @@ class VertexBlend(KeyframeMorph):
                          tension=tension)
         k = len(self.keyframes)
         if isinstance(self.tension, str):  # "auto": chosen on the keyframes, not on the blend
-            rows = (self.keyframes * np.sqrt(self.weights)[:, None]).reshape(k, -1)
-            rows = rows - rows.mean(axis=0)
-            choice = leave_one_out_tension(rows @ rows.T, self.times, self.closed)
+            choice = self.vertex_tension(self.keyframes)
             self.tension_choices["vertices"] = choice
             self.tension = np.full(k, choice.tension)
         self.blend_curve = self.curve_through(np.eye(k), Euclidean(k), self._curve_method,

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..curves import segment_index
+from ..curves.tension import curve_tension
 from .deformation import DeformationField
 from .pose import PosedMorph
 
@@ -37,9 +38,26 @@ class DeformationMorph(PosedMorph):
     space = "deformation"
 
     def _build_shape(self) -> None:
+        keyframes = self.aligned_preshapes * self.sizes[:, None, None]
+        curve_through = self.curve_through
+        if isinstance(self.tension, str):
+            # "auto": each per-face curve takes the tension that both its own values and the
+            # keyframes' vertices (pose removed) ask for, the smaller of the two. Measured on
+            # captures: the per-face values alone over-tension dense keyframes (their capture
+            # noise, which the solve averages out), the vertices alone keyframes 8 frames
+            # apart on walking (benchmarks/RESULTS.md, "Captured motion").
+            choice = self.vertex_tension(keyframes)
+            self.tension_choices["shape"] = choice
+
+            def curve_through(points, manifold, method=None, name=""):
+                own = curve_tension(manifold, points, self.times, self.closed)
+                self.tension_choices[name] = own
+                return self.curve_through(points, manifold, method, name,
+                                          min(own.tension, choice.tension))
+
         self.deformation = DeformationField(
-            self.aligned_preshapes * self.sizes[:, None, None], self.faces, self.curve_through,
-            closed=self.closed, labels=[p.name for p in self.source_paths] or None)
+            keyframes, self.faces, curve_through, closed=self.closed,
+            labels=[p.name for p in self.source_paths] or None)
 
     def _compute_frames(self, ts: np.ndarray, dtype: np.dtype) -> np.ndarray:
         idx, s = segment_index(self.times, self.closed, ts)
