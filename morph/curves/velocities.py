@@ -85,12 +85,15 @@ def chords(manifold: Manifold, p: np.ndarray, closed: bool):
     """
     fwd = manifold.zero_vector(p)
     bwd = manifold.zero_vector(p)
+    # nabla_{k+1} = -T_{p_k -> p_{k+1}} Delta_k (a geodesic's velocity transported along
+    # it): one transport along the known direction instead of a second Log.
     if closed:
         fwd[:] = manifold.log(p, np.roll(p, -1, axis=0))
-        bwd[:] = manifold.log(p, np.roll(p, 1, axis=0))
+        prev = np.roll(fwd, 1, axis=0)
+        bwd[:] = -manifold.transport(np.roll(p, 1, axis=0), p, prev, direction=prev)
     else:
         fwd[:-1] = manifold.log(p[:-1], p[1:])
-        bwd[1:] = manifold.log(p[1:], p[:-1])
+        bwd[1:] = -manifold.transport(p[:-1], p[1:], fwd[:-1], direction=fwd[:-1])
     return fwd, bwd
 
 

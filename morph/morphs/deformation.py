@@ -38,7 +38,7 @@ import numpy as np
 
 from ..curves import BernsteinCurve, PiecewiseBezier, QuaternionCurve, bernstein
 from ..errors import KeyframeError
-from ..manifolds import SO3, SPD, Euclidean, Power
+from ..manifolds import SO3, SPD, Euclidean, Power, rotation_from_cross
 from ..manifolds.so3 import matrix_to_rotvec
 
 __all__ = ["DeformationField", "face_frames", "polar",
@@ -96,12 +96,13 @@ def _positive_definite(b: np.ndarray, margin: np.ndarray) -> np.ndarray:
     """Whether each symmetric 3×3 matrix has its smallest eigenvalue above ``margin``: B - mI
     positive definite, by Sylvester's criterion (its three leading minors positive), in
     closed form (a batched eigvalsh costs ten times more)."""
-    m = np.asarray(margin)[..., None, None] * np.eye(3)
-    a = b - m
-    d1 = a[..., 0, 0]
-    d2 = d1 * a[..., 1, 1] - a[..., 0, 1] * a[..., 1, 0]
-    d3 = np.linalg.det(a)
-    return (d1 > 0) & (d2 > 0) & (d3 > 0)
+    m = np.asarray(margin)
+    a00, a11, a22 = b[..., 0, 0] - m, b[..., 1, 1] - m, b[..., 2, 2] - m
+    a01, a02, a12 = b[..., 0, 1], b[..., 0, 2], b[..., 1, 2]
+    d2 = a00 * a11 - a01 * a01
+    d3 = a00 * (a11 * a22 - a12 * a12) - a01 * (a01 * a22 - a12 * a02) + a02 * (
+        a01 * a12 - a11 * a02)
+    return (a00 > 0) & (d2 > 0) & (d3 > 0)
 
 
 def face_frames(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -115,11 +116,16 @@ def face_frames(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
 
 
 def polar(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """D = R S with R a proper rotation and S symmetric (positive definite unless D is
-    orientation-reversing), by SVD; shapes (..., 3, 3)."""
-    u, sigma, vt = np.linalg.svd(d)
-    r = u @ vt
-    s = np.swapaxes(vt, -1, -2) @ (sigma[..., :, None] * vt)
+    """D = R S with R a proper rotation and S = R^T D symmetric (positive definite unless D is
+    orientation-reversing); shapes (..., 3, 3).
+
+    R is the Kabsch rotation of D (U V^T from its SVD, the polar factor when det D > 0):
+    :func:`~morph.manifolds.rotation_from_cross`, Higham's Newton iteration on large batches
+    (a few dozen vector operations, several times cheaper than a batched SVD) and the SVD on
+    the matrices it does not apply to (reflections, near-singular ones)."""
+    d = np.asarray(d, dtype=float)
+    r = rotation_from_cross(d)
+    s = np.swapaxes(r, -1, -2) @ d
     return r, (s + np.swapaxes(s, -1, -2)) / 2
 
 
