@@ -270,3 +270,22 @@ def test_quat_to_matrix_matches_scipy():
     expect = Rotation.from_quat(q.reshape(-1, 4)).as_matrix().reshape(5, 7, 3, 3)
     np.testing.assert_allclose(quat_to_matrix(q), expect, atol=1e-14)
     assert quat_to_matrix(np.array([0.0, 0.0, 0.0, 1.0])).shape == (3, 3)
+
+
+def test_matrix_to_quat_against_scipy():
+    """Shepperd's quaternions (w >= 0) equal scipy's, at every pivot: random rotations, tiny
+    angles and half-turns about each axis."""
+    from morph.manifolds.so3 import matrix_to_quat
+
+    rng = np.random.default_rng(7)
+    rotvecs = np.concatenate([
+        Rotation.random(2000, random_state=3).as_rotvec(),
+        rng.normal(size=(50, 3)) * 1e-9,
+        np.pi * np.eye(3), (np.pi - 1e-7) * np.eye(3), -np.pi * np.eye(3)[:, ::-1]])
+    r = Rotation.from_rotvec(rotvecs)
+    q = matrix_to_quat(r.as_matrix().reshape(-1, 1, 3, 3))[:, 0]
+    expected = r.as_quat()
+    expected *= np.where(expected[:, 3:] < 0, -1.0, 1.0)
+    half = np.abs(expected[:, 3]) < 1e-12  # w = 0: q and -q are the same rotation
+    np.testing.assert_allclose(q[~half], expected[~half], atol=2e-16 * 8)
+    np.testing.assert_allclose(np.abs(q[half]), np.abs(expected[half]), atol=1e-15)
