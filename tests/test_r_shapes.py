@@ -1,0 +1,135 @@
+"""morph against R's ``shapes`` package (Dryden) on the datasets it ships (issue 24).
+
+R writes each dataset as a TPS file (and its raw numbers), its pairwise Riemannian distances
+(``riemdist``), the full Procrustes mean and each specimen's distance to it
+(``procGPA(x, scale = TRUE)``, converged tightly) and the principal component standard
+deviations at R's ``tangentcoords = "expomap"`` setting. morph reads the TPS files back and
+computes the same. Skipped, with the reason, where ``Rscript`` or ``shapes`` is absent
+(``.ci/run`` installs Debian's ``r-base-core`` and ``r-cran-shapes``).
+"""
+
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from morph import distance_matrix, procrustes, shape_distance, tangent_pca
+from morph.analysis.mean import FrechetMean
+from morph.io import load_landmarks
+from morph.manifolds import KendallShapes
+
+DATASETS = ("gorf.dat", "gorm.dat", "digit3.dat", "macf.dat", "macm.dat", "dna.dat")
+
+R_SCRIPT = r"""
+suppressMessages(library(shapes))
+out <- commandArgs(trailingOnly = TRUE)[1]
+sets <- strsplit(commandArgs(trailingOnly = TRUE)[2], ",")[[1]]
+f17 <- function(v) formatC(v, digits = 17, format = "g")
+for (nm in sets) {
+  data(list = nm)
+  x <- get(nm)
+  k <- dim(x)[1]; m <- dim(x)[2]; n <- dim(x)[3]
+  base <- file.path(out, sub("\\.dat$", "", nm))
+  con <- file(paste0(base, ".tps"), "w")
+  for (i in 1:n) {
+    writeLines(paste0(if (m == 3) "LM3=" else "LM=", k), con)
+    for (j in 1:k) writeLines(paste(f17(x[j, , i]), collapse = " "), con)
+    writeLines(paste0("ID=", sub("\\.dat$", "", nm), "_", i), con)
+  }
+  close(con)
+  raw <- t(apply(x, 3, function(a) as.vector(t(a))))
+  write.table(f17(raw), paste0(base, "-raw.txt"), row.names = FALSE, col.names = FALSE,
+              quote = FALSE)
+  d <- matrix(0, n, n)
+  for (i in 1:(n - 1)) for (j in (i + 1):n) {
+    d[i, j] <- riemdist(x[, , i], x[, , j])
+    d[j, i] <- d[i, j]
+  }
+  write.table(f17(d), paste0(base, "-riemdist.txt"), row.names = FALSE, col.names = FALSE,
+              quote = FALSE)
+  g <- procGPA(x, scale = TRUE, tol1 = 1e-13, tol2 = 1e-13, proc.output = FALSE)
+  write.table(f17(g$mshape), paste0(base, "-mshape.txt"), row.names = FALSE,
+              col.names = FALSE, quote = FALSE)
+  writeLines(f17(g$rho), paste0(base, "-rho.txt"))
+  e <- procGPA(x, tangentcoords = "expomap", tol1 = 1e-13, tol2 = 1e-13, proc.output = FALSE)
+  writeLines(f17(e$pcasd), paste0(base, "-pcasd.txt"))
+  write.table(f17(e$mshape), paste0(base, "-expomap-mshape.txt"), row.names = FALSE,
+              col.names = FALSE, quote = FALSE)
+}
+"""
+
+
+@pytest.fixture(scope="module")
+def r_results(tmp_path_factory):
+    if shutil.which("Rscript") is None:
+        pytest.skip("Rscript is not installed (apt-get install r-base-core r-cran-shapes)")
+    probe = subprocess.run(["Rscript", "-e", "library(shapes)"], capture_output=True, text=True)
+    if probe.returncode != 0:
+        pytest.skip("R's shapes package is not installed (apt-get install r-cran-shapes)")
+    out = tmp_path_factory.mktemp("r")
+    script = out / "export.R"
+    script.write_text(R_SCRIPT)
+    run = subprocess.run(["Rscript", str(script), str(out), ",".join(DATASETS)],
+                         capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    return out
+
+
+def _read(out, name, what):
+    return np.loadtxt(out / f"{name}-{what}.txt", ndmin=1)
+
+
+@pytest.mark.parametrize("dataset", DATASETS)
+def test_tps_files_written_by_r_read_back_exactly(r_results, dataset):
+    name = dataset.removesuffix(".dat")
+    lm = load_landmarks(r_results / f"{name}.tps")
+    raw = _read(r_results, name, "raw")
+    assert lm.coords.shape[0] == raw.shape[0]
+    np.testing.assert_array_equal(lm.coords.reshape(len(raw), -1), raw)
+    assert lm.ids[0] == f"{name}_1"
+
+
+@pytest.mark.parametrize("dataset", DATASETS)
+def test_riemannian_distances_match_riemdist(r_results, dataset):
+    name = dataset.removesuffix(".dat")
+    coords = load_landmarks(r_results / f"{name}.tps").coords
+    np.testing.assert_allclose(distance_matrix(coords), _read(r_results, name, "riemdist"),
+                               rtol=0, atol=1e-10)
+
+
+@pytest.mark.parametrize("dataset", DATASETS)
+def test_full_procrustes_mean_matches_procgpa(r_results, dataset):
+    """morph's full GPA consensus is R's mshape (same shape: distance 0 to R's convergence),
+    and each specimen's distance to R's mean is R's rho."""
+    name = dataset.removesuffix(".dat")
+    coords = load_landmarks(r_results / f"{name}.tps").coords
+    mshape = _read(r_results, name, "mshape").reshape(coords.shape[1:])
+    ours = procrustes(coords, scaling="full")
+    assert ours.converged
+    assert shape_distance(ours.consensus, mshape) < 1e-8
+    rho = np.array([shape_distance(c, mshape) for c in coords])
+    np.testing.assert_allclose(rho, _read(r_results, name, "rho"), rtol=0, atol=1e-10)
+    np.testing.assert_allclose(ours.distances, rho, rtol=0, atol=1e-8)
+
+
+@pytest.mark.parametrize("dataset", DATASETS)
+def test_tangent_coordinates_match_procgpa_expomap(r_results, dataset):
+    """R's ``tangentcoords = "expomap"``: morph's Log maps at R's mean, centred, with R's
+    divisor n - 1, have R's principal component standard deviations; and morph's tangent PCA
+    at that mean (uncentred, divisor n: its own convention at the Fréchet mean, where the Logs
+    average to zero) differs from them by the centring only."""
+    name = dataset.removesuffix(".dat")
+    coords = load_landmarks(r_results / f"{name}.tps").coords
+    n, k, m = coords.shape
+    space = KendallShapes(k, m)
+    mean = space.project(_read(r_results, name, "expomap-mshape").reshape(k, m))
+    logs = space.log(mean, space.project(coords)).reshape(n, -1)
+    centred = logs - logs.mean(axis=0)
+    r_sd = _read(r_results, name, "pcasd")
+    ours = np.linalg.svd(centred, compute_uv=False) / np.sqrt(n - 1)
+    count = min(len(r_sd), n - 1, 8)
+    np.testing.assert_allclose(ours[:count], r_sd[:count], rtol=1e-7)
+    pca = tangent_pca(coords, mean=FrechetMean(mean, 0, True, 0.0, 0.0))
+    uncentred = np.linalg.svd(logs, compute_uv=False) ** 2 / n
+    np.testing.assert_allclose(pca.explained_variance[:count], uncentred[:count], rtol=1e-9)
