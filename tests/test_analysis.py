@@ -294,3 +294,37 @@ def test_edge_length_spread_ignores_scale_and_sees_stretch():
     stretched = v * [2.0, 1, 1]
     out = edge_length_spread([v, 3 * v, stretched], f)
     assert out[0] == 0 and abs(out[1]) < 1e-15 and out[2] > 0.1
+
+
+def test_group_tests_without_r():
+    """Group tests: a shifted sample is detected, a resample of the same population is not;
+    the statistics are invariant to similarity transforms of the specimens; permutation
+    p-values are reproducible by seed; bad input is refused."""
+    from morph.analysis import mean_shape_test, procrustes_anova
+    from morph.errors import InvalidInputError
+
+    rng = np.random.default_rng(0)
+    base = rng.normal(size=(7, 2))
+    same1 = base + 0.05 * rng.normal(size=(15, 7, 2))
+    same2 = base + 0.05 * rng.normal(size=(15, 7, 2))
+    shifted = base + [[0.25, 0.0]] * (np.arange(7) == 0)[:, None] + 0.05 * rng.normal(
+        size=(15, 7, 2))
+    t_diff = mean_shape_test(same1, shifted, permutations=99)
+    t_same = mean_shape_test(same1, same2, permutations=99)
+    assert t_diff.H_table_pvalue < 1e-4 and t_diff.G_pvalue == 1 / 100
+    assert t_same.H_table_pvalue > 0.01 and t_same.G_pvalue > 0.05
+    c, s = np.cos(0.7), np.sin(0.7)
+    moved = 3.0 * shifted @ np.array([[c, -s], [s, c]]) + [5.0, -2.0]
+    t_moved = mean_shape_test(same1, moved, permutations=99)
+    assert t_moved.H == pytest.approx(t_diff.H, rel=1e-9)
+    assert t_moved.G == pytest.approx(t_diff.G, rel=1e-9)
+    assert t_moved.G_pvalue == t_diff.G_pvalue  # same seed, same permutations
+    groups = ["x"] * 15 + ["y"] * 15 + ["z"] * 15
+    anova = procrustes_anova(np.concatenate([same1, same2, shifted]), groups, permutations=99)
+    assert anova.df == (2, 42) and anova.groups == ("x", "y", "z")
+    assert anova.ss[0] + anova.ss[1] == pytest.approx(anova.ss_total)
+    assert anova.p_value == 1 / 100 and anova.r_squared > 0.2
+    with pytest.raises(InvalidInputError, match="labels"):
+        procrustes_anova(same1, ["a", "b"])
+    with pytest.raises(InvalidInputError, match="at least 2"):
+        mean_shape_test(same1[:1], same2)

@@ -133,3 +133,51 @@ def test_tangent_coordinates_match_procgpa_expomap(r_results, dataset):
     pca = tangent_pca(coords, mean=FrechetMean(mean, 0, True, 0.0, 0.0))
     uncentred = np.linalg.svd(logs, compute_uv=False) ** 2 / n
     np.testing.assert_allclose(pca.explained_variance[:count], uncentred[:count], rtol=1e-9)
+
+
+GROUP_TEST_SCRIPT = r"""
+suppressMessages(library(shapes)); suppressMessages(library(abind))
+args <- commandArgs(trailingOnly = TRUE)
+data(list = args[1]); data(list = args[2]); A <- get(args[1]); B <- get(args[2])
+n1 <- dim(A)[3]; n2 <- dim(B)[3]
+f17 <- function(v) formatC(v, digits = 17, format = "g")
+set.seed(1)
+t <- testmeanshapes(A, B, resamples = 200)
+pool <- procGPA(abind(A, B), scale = TRUE, tangentcoords = "partial", pcaoutput = FALSE,
+                tol1 = 1e-13, tol2 = 1e-13)
+for (i in 1:(n1 + n2)) pool$tan[, i] <- pool$tan[, i] / Enorm(pool$tan[, i]) * pool$rho[i]
+h <- shapes:::Hotelling(pool, n1, n2); g <- shapes:::Goodall(pool, n1, n2)
+j <- shapes:::James(pool, n1, n2, table = TRUE)
+cat(f17(c(t$H, t$H.pvalue, t$H.table.pvalue, t$G, t$G.pvalue, t$G.table.pvalue, t$J,
+          t$J.pvalue, t$J.table.pvalue, h$F, h$pval, g$F, g$pval, j$Tsq, j$pval)), "\n")
+"""
+
+
+@pytest.mark.parametrize("pair", [("gorf.dat", "gorm.dat"), ("macf.dat", "macm.dat")])
+def test_mean_shape_test_matches_testmeanshapes(r_results, tmp_path, pair):
+    """Hotelling's, Goodall's and James' statistics and table p-values equal R's on a tightly
+    converged pool (to 1e-9), and testmeanshapes' own (whose pool stops at GPA tolerance 1e-5)
+    to 1e-5; permutation p-values agree within their sampling error."""
+    from morph.analysis import mean_shape_test, procrustes_anova
+
+    script = tmp_path / "test.R"
+    script.write_text(GROUP_TEST_SCRIPT)
+    run = subprocess.run(["Rscript", str(script), *pair], capture_output=True, text=True,
+                         timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    r = np.array(run.stdout.split()[-15:], dtype=float)
+    a, b = (load_landmarks(r_results / f"{p.removesuffix('.dat')}.tps").coords for p in pair)
+    t = mean_shape_test(a, b, permutations=200, seed=1)
+    np.testing.assert_allclose([t.H, t.G, t.J], r[[9, 11, 13]], rtol=1e-9)
+    np.testing.assert_allclose([t.H_table_pvalue, t.G_table_pvalue], r[[10, 12]],
+                               rtol=1e-6, atol=1e-15)
+    assert t.J_table_pvalue == pytest.approx(r[14], abs=1e-3)  # R's 1000-point grid
+    np.testing.assert_allclose([t.H, t.G, t.J], r[[0, 3, 6]], rtol=1e-5)
+    for ours, theirs in ((t.H_pvalue, r[1]), (t.G_pvalue, r[4]), (t.J_pvalue, r[7])):
+        assert abs(ours - theirs) < 4 * np.sqrt(max(theirs, 1 / 201) / 200) + 1 / 201
+    # The one-factor Procrustes ANOVA of two groups has Goodall's F as its F.
+    anova = procrustes_anova(np.concatenate([a, b]), ["a"] * len(a) + ["b"] * len(b),
+                             permutations=99)
+    assert anova.f == pytest.approx(t.G, rel=1e-10)
+    assert anova.df == (1, len(a) + len(b) - 2)
+    assert 0 < anova.r_squared < 1 and 0 < anova.p_value <= 1
