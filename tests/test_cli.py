@@ -300,3 +300,36 @@ def test_a_folder_of_keyframes_is_its_files_in_natural_order(tmp_path, capsys):
     empty.mkdir()
     assert main(["animate", str(empty), "-o", str(tmp_path / "x.gif")]) == 2
     assert "no keyframe files" in capsys.readouterr().err
+
+
+def test_test_command_by_file_and_by_groups_table(tmp_path, capsys):
+    """`morph test`: two files as two groups, or one file with an id,group table; the printed
+    statistics are the library's; an unknown specimen or a bad table is a one-line error."""
+    from morph.analysis import mean_shape_test
+    from morph.io import write_tps
+
+    rng = np.random.default_rng(0)
+    base = rng.normal(size=(6, 2))
+    a = base + 0.05 * rng.normal(size=(12, 6, 2))
+    b = base + [[0.2, 0]] * (np.arange(6) == 0)[:, None] + 0.05 * rng.normal(size=(12, 6, 2))
+    write_tps(tmp_path / "a.tps", a, [f"a{i}" for i in range(12)])
+    write_tps(tmp_path / "b.tps", b, [f"b{i}" for i in range(12)])
+    assert run(["test", tmp_path / "a.tps", tmp_path / "b.tps", "--by-file",
+                "--permutations", "49"]) == 0
+    out = capsys.readouterr().out
+    expected = mean_shape_test(a, b, permutations=49)
+    assert f"Hotelling F {expected.H:<11.6g}" in out and "Procrustes ANOVA" in out
+    write_tps(tmp_path / "all.tps", np.concatenate([a, b]),
+              [f"a{i}" for i in range(12)] + [f"b{i}" for i in range(12)])
+    table = tmp_path / "groups.csv"
+    table.write_text("id,group\n" + "".join(f"a{i},f\n" for i in range(12))
+                     + "".join(f"b{i},m\n" for i in range(12)))
+    assert run(["test", tmp_path / "all.tps", "--groups", table, "--permutations", "49"]) == 0
+    assert f"Hotelling F {expected.H:<11.6g}" in capsys.readouterr().out
+    table.write_text("a0,f\n")
+    assert run(["test", tmp_path / "all.tps", "--groups", table]) == 2
+    err = capsys.readouterr().err
+    assert "no group for specimen 'a1'" in err and len(err.strip().splitlines()) == 1
+    table.write_text("a0,f,extra\n")
+    assert run(["test", tmp_path / "all.tps", "--groups", table]) == 2
+    assert "line 1" in capsys.readouterr().err

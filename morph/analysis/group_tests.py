@@ -155,7 +155,8 @@ def mean_shape_test(a: Shapes, b: Shapes, *, permutations: int = 1000,
     >>> rng = np.random.default_rng(0)
     >>> base = rng.normal(size=(6, 2))
     >>> a = base + 0.05 * rng.normal(size=(10, 6, 2))
-    >>> b = base + [[0.3, 0]] + 0.05 * rng.normal(size=(10, 6, 2))
+    >>> moved = base + [[0.3, 0]] * (np.arange(6) == 0)[:, None]  # one landmark moved
+    >>> b = moved + 0.05 * rng.normal(size=(10, 6, 2))
     >>> mean_shape_test(a, b, permutations=200).H_table_pvalue < 1e-3
     True
     """

@@ -1,9 +1,11 @@
-"""The commands of shape analysis: ``info``, ``procrustes``, ``plot``, and ``figures``.
+"""The commands of shape analysis: ``info``, ``procrustes``, ``test``, ``plot``, and
+``figures``.
 """
 
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -152,6 +154,68 @@ def cmd_procrustes(args) -> int:
     print(f"wrote {args.output} ({len(coords)} aligned configurations, {args.scaling} "
           f"Procrustes, {state} in {gpa.n_iter} iterations; distances to the consensus "
           f"{gpa.distances.min():.4f}..{gpa.distances.max():.4f} rad)")
+    return 0
+
+
+def specimen_groups(args, names: list[str], files: list[Path]) -> list[str]:
+    """The group of every specimen: its file (``--by-file``) or the ``--groups`` table, matched
+    on the specimen's id (or ``file:id`` with several files)."""
+    from ..io.landmarks import load_groups
+
+    if args.groups is None:
+        if len(files) < 2:
+            raise MorphError("--by-file needs one landmark file per group (at least two)")
+        counts = [len(load_landmarks_ids(f)) for f in files]
+        return [f.name for f, c in zip(files, counts, strict=True) for _ in range(c)]
+    table = load_groups(args.groups)
+    out = []
+    for name in names:
+        short = name.split(":", 1)[1] if ":" in name and name not in table else name
+        if name in table:
+            out.append(table[name])
+        elif short in table:
+            out.append(table[short])
+        else:
+            raise MorphError(f"{args.groups}: no group for specimen {name!r}")
+    return out
+
+
+def load_landmarks_ids(path: Path) -> tuple[str, ...]:
+    from ..io.landmarks import load_landmarks
+
+    return load_landmarks(path).ids
+
+
+def cmd_test(args) -> int:
+    from ..analysis import mean_shape_test, procrustes_anova
+    from ..io import landmark_shapes
+
+    if not names_landmark_files(args.shapes):
+        raise MorphError("test takes landmark files (.tps, .nts, .csv, .tsv)")
+    configs, names = landmark_shapes(args.shapes)
+    groups = specimen_groups(args, names, list(args.shapes))
+    labels = sorted(set(groups), key=groups.index)
+    print(f"{len(configs)} specimens of {configs.shape[1]} landmarks in {configs.shape[2]}-D, "
+          f"{len(labels)} groups: " + ", ".join(f"{g} ({groups.count(g)})" for g in labels))
+    anova = procrustes_anova(configs, groups, permutations=args.permutations, seed=args.seed)
+    if len(labels) == 2:
+        a = configs[[g == labels[0] for g in groups]]
+        b = configs[[g == labels[1] for g in groups]]
+        t = mean_shape_test(a, b, permutations=args.permutations, seed=args.seed)
+        print(f"\nTwo-sample tests of mean shape (as R's shapes::testmeanshapes; "
+              f"{t.p} degrees of freedom, {t.permutations} permutations):")
+        print("  test        statistic   table p     permutation p")
+        for label, stat, tab, perm in (("Hotelling F", t.H, t.H_table_pvalue, t.H_pvalue),
+                                       ("Goodall F", t.G, t.G_table_pvalue, t.G_pvalue),
+                                       ("James T2", t.J, t.J_table_pvalue, t.J_pvalue)):
+            print(f"  {label:<11} {stat:<11.6g} {tab:<11.4g} {perm:.4g}")
+    print(f"\nProcrustes ANOVA (as geomorph's procD.lm(coords ~ group); {anova.permutations} "
+          "permutations):")
+    print("  source    df   SS          MS          R2       F          p")
+    print(f"  group     {anova.df[0]:<4d} {anova.ss[0]:<11.6g} {anova.ms[0]:<11.6g} "
+          f"{anova.r_squared:<8.4f} {anova.f:<10.5g} {anova.p_value:.4g}")
+    print(f"  residual  {anova.df[1]:<4d} {anova.ss[1]:<11.6g} {anova.ms[1]:<11.6g}")
+    print(f"  total     {anova.df[0] + anova.df[1]:<4d} {anova.ss_total:<11.6g}")
     return 0
 
 

@@ -12,7 +12,7 @@ from ..morphs.base import MAX_FRAMES
 from ..morphs.blend import BLENDS
 from ..morphs.mesh_morph import SPACES
 from ..render import PLOT_KINDS
-from .analysis_commands import cmd_figures, cmd_info, cmd_plot, cmd_procrustes
+from .analysis_commands import cmd_figures, cmd_info, cmd_plot, cmd_procrustes, cmd_test
 from .export_command import cmd_export
 from .options import (
     Formatter,
@@ -47,6 +47,9 @@ EXAMPLES = {
     "view": """examples:
   morph view meshes/starfish/*.ply --compare linear --closed
   morph view meshes/limb/*.ply --space deformation --compare kendall""",
+    "test": """examples:
+  morph test gorf.tps gorm.tps --by-file
+  morph test skulls.tps --groups sexes.csv --permutations 9999""",
     "procrustes": """examples:
   morph procrustes meshes/fish/fish.tps -o aligned.tps
   morph procrustes a.tps b.tps -o aligned.csv --scaling full --tangent""",
@@ -177,6 +180,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tangent", action="store_true",
                    help="write the Procrustes tangent coordinates (projected onto the "
                         "tangent space at the consensus, plus the consensus)")
+
+    p = add("test", cmd_test, "tests of mean shape between groups of landmark specimens "
+                              "(Hotelling, Goodall, James; Procrustes ANOVA)")
+    p.add_argument("shapes", nargs="+", type=Path, metavar="LANDMARKS",
+                   help="landmark files (.tps, .nts, .csv, .tsv: every specimen)")
+    which = p.add_mutually_exclusive_group(required=True)
+    which.add_argument("--groups", type=Path, metavar="FILE",
+                       help="CSV/TSV of id,group rows (the specimens' IDs, or file:ID with "
+                            "several files)")
+    which.add_argument("--by-file", action="store_true",
+                       help="each landmark file is one group")
+    p.add_argument("--permutations", type=positive_parser(int, 1_000_000), default=999,
+                   metavar="N", help="permutations for the p-values (default 999)")
+    p.add_argument("--seed", type=int, default=0, help="of the permutations (default 0)")
 
     p = add("plot", cmd_plot, "pictures of a shape set: distance heatmap, MDS, PCA scores, "
                               "scree plot, modes of variation")

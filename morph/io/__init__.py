@@ -10,6 +10,7 @@ from .landmarks import (
     LANDMARK_SUFFIXES,
     Landmarks,
     is_landmark_file,
+    load_groups,
     load_landmarks,
     load_links,
     write_landmarks_csv,
@@ -31,7 +32,8 @@ __all__ = ["load_keyframes", "keyframe_files", "load_mesh", "write_mesh", "write
            "open_sequence",
            "keyframe_texture", "keyframe_has_normals", "MESH_SUFFIXES", "load_shape_keys",
            "load_weight_animation", "WeightAnimation", "read_gltf", "GLTF_SUFFIXES",
-           "Landmarks", "load_landmarks", "load_links", "write_tps", "write_landmarks_csv",
+           "Landmarks", "load_landmarks", "load_links", "load_groups", "write_tps",
+           "write_landmarks_csv",
            "is_landmark_file", "LANDMARK_SUFFIXES", "example_keyframes", "example_landmarks",
            "EXAMPLE_SETS", "LANDMARK_SETS", "as_float_array", "is_mesh_like", "as_shapes",
            "shape_space", "landmark_shapes"]

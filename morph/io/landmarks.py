@@ -36,8 +36,8 @@ from ..errors import InvalidInputError, LandmarkFileError
 from ..output import AtomicFile
 from .safe_read import read_regular_file
 
-__all__ = ["Landmarks", "load_landmarks", "load_links", "write_tps", "write_landmarks_csv",
-           "LANDMARK_SUFFIXES", "is_landmark_file"]
+__all__ = ["Landmarks", "load_landmarks", "load_links", "load_groups", "write_tps",
+           "write_landmarks_csv", "LANDMARK_SUFFIXES", "is_landmark_file"]
 
 LANDMARK_SUFFIXES = (".tps", ".nts", ".csv", ".tsv")
 _MISSING = {"na", "nan", "?", ""}
@@ -570,3 +570,45 @@ def load_links(path: str | os.PathLike, n_landmarks: int) -> np.ndarray:
                                         f"1..{n_landmarks}")
         pairs.append((a - 1, b - 1))
     return np.array(pairs, dtype=np.int64).reshape(-1, 2)
+
+
+def load_groups(path: str | os.PathLike) -> dict[str, str]:
+    """A group per specimen from a CSV/TSV file of rows ``id,group`` (a header row
+    ``id,group``, in any case, is skipped; ``#`` starts a comment), as in geomorph's
+    classifier tables.
+
+    Parameters
+    ----------
+    path : path
+
+    Returns
+    -------
+    dict of str to str
+        Specimen id to group, in file order.
+
+    Raises
+    ------
+    LandmarkFileError
+        A row without exactly two cells, an empty cell, or an id given twice (naming the line).
+    """
+    path = Path(path)
+    text = read_regular_file(path, label=str(path)).decode("utf-8-sig", errors="replace")
+    delimiter = "\t" if path.suffix.lower() == ".tsv" else ","
+    groups: dict[str, str] = {}
+    for n, line in enumerate(text.splitlines(), start=1):
+        line = line.split("#", 1)[0].strip()
+        if not line:
+            continue
+        cells = [c.strip().strip('"') for c in line.split(delimiter)]
+        if len(cells) != 2 or not all(cells):
+            raise LandmarkFileError(f"{path.name}: line {n}: expected 'id{delimiter}group', "
+                                    f"got {line[:60]!r}")
+        if not groups and [c.lower() for c in cells] == ["id", "group"]:
+            continue
+        if cells[0] in groups:
+            raise LandmarkFileError(f"{path.name}: line {n}: specimen {cells[0]!r} is listed "
+                                    "twice")
+        groups[cells[0]] = cells[1]
+    if not groups:
+        raise LandmarkFileError(f"{path.name}: no 'id,group' rows")
+    return groups
