@@ -52,6 +52,12 @@ for (nm in sets) {
   write.table(f17(g$mshape), paste0(base, "-mshape.txt"), row.names = FALSE,
               col.names = FALSE, quote = FALSE)
   writeLines(f17(g$rho), paste0(base, "-rho.txt"))
+  xs <- x
+  for (i in 1:n) xs[, , i] <- x[, , i] / centroid.size(x[, , i])
+  pp <- procGPA(xs, scale = FALSE, tol1 = 1e-13, tol2 = 1e-13, proc.output = FALSE,
+                pcaoutput = FALSE)
+  write.table(f17(pp$mshape), paste0(base, "-partial-mshape.txt"), row.names = FALSE,
+              col.names = FALSE, quote = FALSE)
   e <- procGPA(x, tangentcoords = "expomap", tol1 = 1e-13, tol2 = 1e-13, proc.output = FALSE)
   writeLines(f17(e$pcasd), paste0(base, "-pcasd.txt"))
   write.table(f17(e$mshape), paste0(base, "-expomap-mshape.txt"), row.names = FALSE,
@@ -111,6 +117,16 @@ def test_full_procrustes_mean_matches_procgpa(r_results, dataset):
     rho = np.array([shape_distance(c, mshape) for c in coords])
     np.testing.assert_allclose(rho, _read(r_results, name, "rho"), rtol=0, atol=1e-10)
     np.testing.assert_allclose(ours.distances, rho, rtol=0, atol=1e-8)
+
+
+@pytest.mark.parametrize("dataset", DATASETS)
+def test_partial_procrustes_mean_matches_procgpa_of_unit_sizes(r_results, dataset):
+    """morph's partial GPA (the default) is R's procGPA(x / centroid size, scale = FALSE)."""
+    name = dataset.removesuffix(".dat")
+    coords = load_landmarks(r_results / f"{name}.tps").coords
+    mshape = _read(r_results, name, "partial-mshape").reshape(coords.shape[1:])
+    ours = procrustes(coords)
+    assert ours.converged and shape_distance(ours.consensus, mshape) < 1e-8
 
 
 @pytest.mark.parametrize("dataset", DATASETS)
