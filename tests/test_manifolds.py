@@ -289,3 +289,20 @@ def test_matrix_to_quat_against_scipy():
     half = np.abs(expected[:, 3]) < 1e-12  # w = 0: q and -q are the same rotation
     np.testing.assert_allclose(q[~half], expected[~half], atol=2e-16 * 8)
     np.testing.assert_allclose(np.abs(q[half]), np.abs(expected[half]), atol=1e-15)
+
+
+def test_positive_definite_by_minors_agrees_with_eigvalsh():
+    """Sylvester's closed form equals the eigenvalue test, margins and 3×3 or not."""
+    from morph.manifolds.spd import positive_definite
+
+    rng = np.random.default_rng(11)
+    a = rng.normal(size=(20000, 3, 3))
+    b = (a + np.swapaxes(a, -1, -2)) / 2
+    lam = np.linalg.eigvalsh(b)
+    for margin in (0.0, 0.3, rng.uniform(-1, 1, 20000)):
+        expected = lam[:, 0] > margin
+        close = np.abs(lam[:, 0] - margin) < 1e-12  # a tie either way is rounding
+        np.testing.assert_array_equal(positive_definite(b, margin)[~close], expected[~close])
+    c = rng.normal(size=(50, 4, 4))
+    c = c @ np.swapaxes(c, -1, -2)
+    np.testing.assert_array_equal(positive_definite(c, 0.5), np.linalg.eigvalsh(c)[:, 0] > 0.5)

@@ -26,7 +26,7 @@ import numpy as np
 from ..errors import InvalidInputError, NotOnManifoldError
 from .base import Manifold
 
-__all__ = ["SPD", "sym_log", "sym_exp"]
+__all__ = ["SPD", "positive_definite", "sym_log", "sym_exp"]
 
 METRICS = ("log-euclidean", "euclidean")
 #: Relative tolerance on symmetry, and the smallest eigenvalue relative to the largest.
@@ -44,6 +44,23 @@ def sym_exp(v: np.ndarray) -> np.ndarray:
     """Matrix exponential of symmetric matrices (..., n, n)."""
     lam, q = np.linalg.eigh(v)
     return (q * np.exp(lam)[..., None, :]) @ np.swapaxes(q, -1, -2)
+
+
+def positive_definite(b: np.ndarray, margin: np.ndarray | float = 0.0) -> np.ndarray:
+    """Whether each symmetric matrix has its smallest eigenvalue above ``margin``, shape
+    (...): B - margin I positive definite. For 3×3 matrices by Sylvester's criterion (its
+    three leading minors positive) in closed form, several times cheaper than a batched
+    eigvalsh; other sizes by eigvalsh."""
+    b = np.asarray(b, dtype=float)
+    m = np.asarray(margin, dtype=float)
+    if b.shape[-2:] != (3, 3):
+        return np.linalg.eigvalsh(b)[..., 0] > m
+    a00, a11, a22 = b[..., 0, 0] - m, b[..., 1, 1] - m, b[..., 2, 2] - m
+    a01, a02, a12 = b[..., 0, 1], b[..., 0, 2], b[..., 1, 2]
+    d2 = a00 * a11 - a01 * a01
+    d3 = a00 * (a11 * a22 - a12 * a12) - a01 * (a01 * a22 - a12 * a02) + a02 * (
+        a01 * a12 - a11 * a02)
+    return (a00 > 0) & (d2 > 0) & (d3 > 0)
 
 
 class SPD(Manifold):
@@ -135,7 +152,9 @@ class SPD(Manifold):
         asym = np.abs(x - np.swapaxes(x, -1, -2)) / np.where(scale > 0, scale, 1.0)
         if np.any(asym > tol):
             raise NotOnManifoldError(f"`{name}` is not symmetric (asymmetry {asym.max():.3g})")
-        lam = np.linalg.eigvalsh(x)
-        if np.any(lam[..., 0] <= MIN_EIGENVALUE * np.abs(lam[..., -1])):
+        # lambda_min > MIN_EIGENVALUE ||x||_F (>= MIN_EIGENVALUE lambda_max)
+        frobenius = np.sqrt(np.einsum("...ij,...ij->...", x, x))
+        if not np.all(positive_definite((x + np.swapaxes(x, -1, -2)) / 2,
+                                        MIN_EIGENVALUE * frobenius)):
             raise NotOnManifoldError(f"`{name}` is not positive definite")
         return (x + np.swapaxes(x, -1, -2)) / 2

@@ -40,6 +40,7 @@ from ..curves import BernsteinCurve, PiecewiseBezier, QuaternionCurve, bernstein
 from ..errors import KeyframeError
 from ..manifolds import SO3, SPD, Euclidean, Power, rotation_from_cross
 from ..manifolds.so3 import matrix_to_rotvec
+from ..manifolds.spd import positive_definite
 
 __all__ = ["DeformationField", "face_frames", "polar",
            "HALF_TURN_LIMIT", "MAX_DROPPED_AREA"]
@@ -84,25 +85,12 @@ def _keep_positive(curve: PiecewiseBezier, tol: float = 1e-12) -> PiecewiseBezie
             p = points[k]
             b = p + scale[k][:, None, None] * (curve.segments[s][c] - p)
             segments[s][c] = b
-            bad[k] |= ~_positive_definite(b, tol * np.abs(p).max(axis=(-2, -1)))
+            bad[k] |= ~positive_definite(b, tol * np.abs(p).max(axis=(-2, -1)))
         if not bad.any():
             break
         scale[bad] = 0.0 if attempt == 10 else scale[bad] / 2
     return PiecewiseBezier(curve.manifold, curve.times, segments, closed=curve.closed,
                            method=curve.method)
-
-
-def _positive_definite(b: np.ndarray, margin: np.ndarray) -> np.ndarray:
-    """Whether each symmetric 3×3 matrix has its smallest eigenvalue above ``margin``: B - mI
-    positive definite, by Sylvester's criterion (its three leading minors positive), in
-    closed form (a batched eigvalsh costs ten times more)."""
-    m = np.asarray(margin)
-    a00, a11, a22 = b[..., 0, 0] - m, b[..., 1, 1] - m, b[..., 2, 2] - m
-    a01, a02, a12 = b[..., 0, 1], b[..., 0, 2], b[..., 1, 2]
-    d2 = a00 * a11 - a01 * a01
-    d3 = a00 * (a11 * a22 - a12 * a12) - a01 * (a01 * a22 - a12 * a02) + a02 * (
-        a01 * a12 - a11 * a02)
-    return (a00 > 0) & (d2 > 0) & (d3 > 0)
 
 
 def face_frames(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
