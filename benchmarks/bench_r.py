@@ -46,7 +46,7 @@ tm <- testmeanshapes(x[, , 1:h], x[, , (h + 1):n], resamples = 0)
 t3 <- proc.time()[["elapsed"]]
 cat("TIMES", t1 - t0, t2 - t1, t3 - t2, "\n")
 cat("MSHAPE", f17(as.vector(t(g$mshape))), "\n")
-cat("D", f17(d[upper.tri(d)]), "\n")
+cat("D", f17(as.vector(d + t(d))), "\n")
 cat("H", f17(c(tm$H, tm$G)), "\n")
 """
 
@@ -89,7 +89,7 @@ def main() -> None:
         test = mean_shape_test(x[:h], x[h:], permutations=0)
         t3 = time.perf_counter()
     mean_gap = shape_distance(gpa.consensus, rows["MSHAPE"].reshape(k, 3))
-    dist_gap = np.abs(d[np.triu_indices(m, 1)] - rows["D"]).max()
+    dist_gap = np.abs(d - rows["D"].reshape(m, m, order="F")).max()
     test_gap = np.abs(np.array([test.H, test.G]) / rows["H"] - 1).max()
     print(f"{n} specimens x {k} landmarks in 3-D (Rscript wall time {r_wall:.1f} s in all)")
     print("| computation | R shapes s | morph s | R / morph | largest difference |")
