@@ -19,7 +19,9 @@ from morph.analysis.mean import FrechetMean
 from morph.io import load_landmarks
 from morph.manifolds import KendallShapes
 
-DATASETS = ("gorf.dat", "gorm.dat", "digit3.dat", "macf.dat", "macm.dat", "dna.dat")
+DATASETS = ("gorf.dat", "gorm.dat", "panf.dat", "panm.dat", "pongof.dat", "pongom.dat",
+            "digit3.dat", "qcet2.dat", "qlet2.dat", "qset2.dat", "schizophrenia.dat",
+            "macf.dat", "macm.dat", "dna.dat", "protein")
 
 R_SCRIPT = r"""
 suppressMessages(library(shapes))
@@ -41,6 +43,9 @@ for (nm in sets) {
   raw <- t(apply(x, 3, function(a) as.vector(t(a))))
   write.table(f17(raw), paste0(base, "-raw.txt"), row.names = FALSE, col.names = FALSE,
               quote = FALSE)
+  csv <- data.frame(id = paste0(sub("\\.dat$", "", nm), "_", 1:n), f17(raw))
+  names(csv) <- c("id", paste0(c("x", "y", "z")[1:m], rep(1:k, each = m)))
+  write.csv(csv, paste0(base, ".csv"), row.names = FALSE, quote = FALSE)
   d <- matrix(0, n, n)
   for (i in 1:(n - 1)) for (j in (i + 1):n) {
     d[i, j] <- riemdist(x[, , i], x[, , j])
@@ -87,13 +92,16 @@ def _read(out, name, what):
 
 
 @pytest.mark.parametrize("dataset", DATASETS)
-def test_tps_files_written_by_r_read_back_exactly(r_results, dataset):
+def test_tps_and_csv_files_written_by_r_read_back_exactly(r_results, dataset):
+    """Every dataset, as TPS and as CSV (one specimen a row, with R's header), reads without
+    options and gives R's numbers bit for bit."""
     name = dataset.removesuffix(".dat")
-    lm = load_landmarks(r_results / f"{name}.tps")
     raw = _read(r_results, name, "raw")
-    assert lm.coords.shape[0] == raw.shape[0]
-    np.testing.assert_array_equal(lm.coords.reshape(len(raw), -1), raw)
-    assert lm.ids[0] == f"{name}_1"
+    for suffix in (".tps", ".csv"):
+        lm = load_landmarks(r_results / f"{name}{suffix}", dim=None)
+        assert lm.coords.shape[0] == raw.shape[0]
+        np.testing.assert_array_equal(lm.coords.reshape(len(raw), -1), raw)
+        assert lm.ids[0] == f"{name}_1"
 
 
 @pytest.mark.parametrize("dataset", DATASETS)
