@@ -479,3 +479,45 @@ def test_info_takes_uniform_weights_for_landmarks_and_refuses_areas(tmp_path, ca
     assert capsys.readouterr().out == uniform  # what landmarks use anyway
     assert main(["info", str(tps), "--weights", "area"]) == 2
     assert "landmarks have no areas" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", [
+    ["info"], ["procrustes", "-o", "{out}.tps"], ["plot", "pca", "-o", "{out}.png"],
+    ["export", "-o", "{out}.tps", "--frames", "4"], ["test", "--by-file", "--permutations", "9"]])
+def test_reader_options_reach_every_command(tmp_path, command, capsys):
+    """--negative-missing (and the reader's other options) on every command that reads
+    landmark files: by default negatives are coordinates; with the option, a one-line error
+    naming the specimen and landmark, exit 2, nothing written."""
+    from morph.cli import main
+
+    rng = np.random.default_rng(1)
+    coords = rng.normal(size=(6, 5, 2)) + [3.0, 3.0]
+    coords[2, 1] = [-1.0, 2.0]  # one negative coordinate
+    a, b = tmp_path / "a.tps", tmp_path / "b.tps"
+    write_tps(a, coords, [f"s{i}" for i in range(6)])
+    write_tps(b, coords + 0.01 * rng.normal(size=coords.shape), [f"t{i}" for i in range(6)])
+    cmd = [c.format(out=tmp_path / "out") for c in command]
+    files = [str(a), str(b)] if command[0] == "test" else [str(a)]
+    args = cmd[:2] + files + cmd[2:] if command[0] == "plot" else cmd[:1] + files + cmd[1:]
+    assert main(args) == 0
+    for out in tmp_path.glob("out*"):
+        out.unlink()
+    capsys.readouterr()
+    assert main([*args, "--negative-missing"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "s2" in err and "landmark 2" in err and len(err.splitlines()) == 1
+    assert not list(tmp_path.glob("out*"))
+
+
+def test_landmarks_read_with_options_go_wherever_paths_go(tmp_path):
+    """A Landmarks object (a file read with any reader option) is accepted by the analysis
+    functions like the path itself."""
+    from morph import distance_matrix, load_landmarks, procrustes
+
+    coords = np.random.default_rng(2).normal(size=(4, 5, 3))
+    path = tmp_path / "x.csv"
+    write_landmarks_csv(path, coords, ["a", "b", "c", "d"])
+    lm = load_landmarks(path, dim=3)
+    np.testing.assert_allclose(distance_matrix(lm), distance_matrix([path]), atol=1e-15)
+    np.testing.assert_allclose(procrustes([lm]).consensus, procrustes(coords).consensus,
+                               atol=1e-15)

@@ -12,7 +12,7 @@ import numpy as np
 from ..analysis import consecutive_turns, suggest_space
 from ..errors import MorphError
 from ..geometry import edge_length_spread
-from .inputs import keyframe_inputs, names_landmark_files, plural
+from .inputs import keyframe_inputs, names_landmark_files, plural, reader_options
 
 
 def cmd_info(args) -> int:
@@ -29,7 +29,7 @@ def cmd_info(args) -> int:
         if args.weights_given and args.weights != "uniform":
             raise MorphError(f"--weights {args.weights}: landmarks have no areas; they are "
                              "weighted uniformly (--weights uniform)")
-        configs, names = landmark_shapes(args.keyframes)
+        configs, names = landmark_shapes(args.keyframes, **reader_options(args))
         vertices, faces, w, weighting = list(configs), None, None, "uniform"
     else:
         items, faces, names = keyframe_inputs(args.keyframes, args.shape_keys)
@@ -145,7 +145,7 @@ def cmd_procrustes(args) -> int:
     if not names_landmark_files(args.shapes):
         raise MorphError("procrustes takes landmark files (.tps, .nts, .csv, .tsv)")
     AtomicFile(args.output, inputs=args.shapes).discard()  # checked before any work
-    configs, names = landmark_shapes(args.shapes)
+    configs, names = landmark_shapes(args.shapes, **reader_options(args))
     gpa = procrustes(configs, scaling=args.scaling)
     coords = gpa.tangent + gpa.consensus if args.tangent else gpa.aligned
     write = write_tps if suffix == ".tps" else write_landmarks_csv
@@ -160,12 +160,12 @@ def cmd_procrustes(args) -> int:
 def specimen_groups(args, names: list[str], files: list[Path]) -> list[str]:
     """The group of every specimen: its file (``--by-file``) or the ``--groups`` table, matched
     on the specimen's id (or ``file:id`` with several files)."""
-    from ..io.landmarks import load_groups
+    from ..io.landmarks import load_groups, load_landmarks
 
     if args.groups is None:
         if len(files) < 2:
             raise MorphError("--by-file needs one landmark file per group (at least two)")
-        counts = [len(load_landmarks_ids(f)) for f in files]
+        counts = [len(load_landmarks(f, **reader_options(args)).ids) for f in files]
         return [f.name for f, c in zip(files, counts, strict=True) for _ in range(c)]
     table = load_groups(args.groups)
     out = []
@@ -180,19 +180,13 @@ def specimen_groups(args, names: list[str], files: list[Path]) -> list[str]:
     return out
 
 
-def load_landmarks_ids(path: Path) -> tuple[str, ...]:
-    from ..io.landmarks import load_landmarks
-
-    return load_landmarks(path).ids
-
-
 def cmd_test(args) -> int:
     from ..analysis import mean_shape_test, procrustes_anova
     from ..io import landmark_shapes
 
     if not names_landmark_files(args.shapes):
         raise MorphError("test takes landmark files (.tps, .nts, .csv, .tsv)")
-    configs, names = landmark_shapes(args.shapes)
+    configs, names = landmark_shapes(args.shapes, **reader_options(args))
     groups = specimen_groups(args, names, list(args.shapes))
     labels = sorted(set(groups), key=groups.index)
     print(f"{len(configs)} specimens of {configs.shape[1]} landmarks in {configs.shape[2]}-D, "
@@ -236,7 +230,7 @@ def cmd_plot(args) -> int:
     AtomicFile(args.output, inputs=inputs).discard()  # checked before any work
     faces = links = None
     if names_landmark_files(args.shapes):
-        configs, names = landmark_shapes(args.shapes)
+        configs, names = landmark_shapes(args.shapes, **reader_options(args))
         shapes, w = list(configs), None
         if args.links:
             links = load_links(args.links, configs.shape[1])

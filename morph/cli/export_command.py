@@ -8,7 +8,14 @@ import math
 from ..errors import MorphError
 from ..morphs.base import MAX_FRAMES
 from ..morphs.mesh_morph import SPACES
-from .inputs import build_morph, human_bytes, keyframe_count, names_landmark_files, plural
+from .inputs import (
+    build_morph,
+    human_bytes,
+    keyframe_count,
+    names_landmark_files,
+    plural,
+    reader_options,
+)
 
 
 def cmd_export(args) -> int:
@@ -58,7 +65,7 @@ def _export_landmarks(args) -> int:
     if args.space != SPACES[0] or args.targets is not None or args.tolerance is not None:
         raise MorphError("--space, --targets and --tolerance are for meshes")
     AtomicFile(args.output, inputs=args.keyframes).discard()  # checked before any work
-    configs, _ = landmark_shapes(args.keyframes)
+    configs, _ = landmark_shapes(args.keyframes, **reader_options(args))
     morph = LandmarkMorph(configs, times=args.times, method=args.method, closed=args.closed)
     frames = morph.frames(morph.sample_times(_export_frames(args, len(configs))))
     write = write_tps if suffix == ".tps" else write_landmarks_csv

@@ -106,6 +106,12 @@ def keyframe_inputs(paths, shape_keys=None) -> tuple[list, np.ndarray | None, li
     return paths, None, [Path(p).name for p in paths]
 
 
+def reader_options(args) -> dict:
+    """The landmark reader's options given on the command line."""
+    return {"negative_missing": args.negative_missing, "curves": args.curves,
+            "dim": args.landmark_dim}
+
+
 def build_morph(args, keyframes=None):
     from ..morphs.factory import morph_between
 

@@ -18,7 +18,8 @@ from ..render import UP_AXES, Camera, RenderStyle
 #: What the shared plumbing (cli.inputs) reads from every command's arguments, for the commands
 #: that have no such option (filled in after parsing: every namespace then has them).
 COMMAND_DEFAULTS = {"shape_keys": None, "space": "kendall", "tension": None, "closed": False,
-                    "floor": False, "show_time": False, "weights_given": False}
+                    "floor": False, "show_time": False, "weights_given": False,
+                    "negative_missing": False, "curves": "keep", "landmark_dim": None}
 
 #: Exit codes: bad input, and Ctrl-C.
 EXIT_USAGE = 2
@@ -170,6 +171,7 @@ def add_morph_options(p: argparse.ArgumentParser) -> None:
                    help="interpolate position/size/orientation, or keep the first keyframe's")
     add_weights_option(g)
     add_shape_keys_option(g)
+    add_landmark_file_options(p)
 
 
 def add_shape_keys_option(group) -> None:
@@ -185,6 +187,20 @@ class _WeightsAction(argparse.Action):
     def __call__(self, parser, namespace, values, option_string=None):
         setattr(namespace, self.dest, values)
         namespace.weights_given = True
+
+
+def add_landmark_file_options(p: argparse.ArgumentParser) -> None:
+    """The landmark reader's options (:func:`morph.io.load_landmarks`), for every command
+    that reads landmark files."""
+    g = p.add_argument_group("landmark files")
+    g.add_argument("--negative-missing", action="store_true",
+                   help="negative coordinates are missing landmarks (tpsDig's image "
+                        "convention; by default they are coordinates, as geomorph's "
+                        "readland.tps)")
+    g.add_argument("--curves", default="keep", choices=("keep", "reject"),
+                   help="TPS curve points: appended as semilandmarks, or an error")
+    g.add_argument("--dim", dest="landmark_dim", type=int, choices=(2, 3),
+                   help="the dimension of CSV and NTS files that do not say it")
 
 
 def add_weights_option(group) -> None:

@@ -18,6 +18,7 @@ from .options import (
     Formatter,
     Parser,
     add_force_option,
+    add_landmark_file_options,
     add_look_options,
     add_morph_options,
     add_output_options,
@@ -125,6 +126,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="meshes sharing connectivity, or landmark files (.tps, .nts, .csv, "
                         ".tsv: every specimen)")
     add_weights_option(p)
+    add_landmark_file_options(p)
     add_shape_keys_option(p)
     table = p.add_mutually_exclusive_group()
     table.add_argument("--json", action="store_true",
@@ -148,6 +150,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--frames", type=positive_parser(int, MAX_FRAMES), default=48, metavar="N",
                    help="frames of one oscillation")
     add_weights_option(g)
+    add_landmark_file_options(p)
     add_shape_keys_option(g)
     add_look_options(p)
     add_parallel_options(p)
@@ -180,6 +183,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tangent", action="store_true",
                    help="write the Procrustes tangent coordinates (projected onto the "
                         "tangent space at the consensus, plus the consensus)")
+    add_landmark_file_options(p)
 
     p = add("test", cmd_test, "tests of mean shape between groups of landmark specimens "
                               "(Hotelling, Goodall, James; Procrustes ANOVA)")
@@ -194,6 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--permutations", type=positive_parser(int, 1_000_000), default=999,
                    metavar="N", help="permutations for the p-values (default 999)")
     p.add_argument("--seed", type=int, default=0, help="of the permutations (default 0)")
+    add_landmark_file_options(p)
 
     p = add("plot", cmd_plot, "pictures of a shape set: distance heatmap, MDS, PCA scores, "
                               "scree plot, modes of variation")
@@ -211,6 +216,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--links", type=Path, metavar="FILE",
                    help="landmarks: pairs of landmark numbers (from 1) to draw as lines")
     add_weights_option(p)
+    add_landmark_file_options(p)
     add_shape_keys_option(p)
 
     p = add("demo", cmd_demo, "morph the bundled starfish keyframes next to a linear blend")

@@ -22,6 +22,7 @@ from .inputs import (
     names_landmark_files,
     output_size,
     plural,
+    reader_options,
     worker_count,
 )
 from .options import Parser, add_morph_options, add_render_options
@@ -72,7 +73,7 @@ def _animate_landmarks(args) -> int:
                          "Kendall shape space")
     if args.shape_keys is not None:
         raise MorphError("--shape-keys: needs a single glTF keyframe file (.glb, .gltf)")
-    configs, _ = landmark_shapes(args.keyframes)
+    configs, _ = landmark_shapes(args.keyframes, **reader_options(args))
     n_frames = frame_count(args, len(configs))
     inputs = [*args.keyframes, *([args.links] if args.links else [])]
     writer = open_writer(args.output, args.fps, inputs=inputs, force=args.force,
@@ -128,7 +129,7 @@ def cmd_modes(args) -> int:
             from ..io import landmark_shapes
             from ..io.landmarks import load_links
 
-            configs, _ = landmark_shapes(args.keyframes)
+            configs, _ = landmark_shapes(args.keyframes, **reader_options(args))
             vertices, w = list(configs), None
             faces = (load_links(args.links, configs.shape[1]) if args.links
                      else np.empty((0, 2), np.int64))

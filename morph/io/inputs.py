@@ -22,7 +22,7 @@ from ..geometry.weights import vertex_weights
 from ..manifolds import KendallShapes
 from ..types import Shapes, Weights
 from .arrays import as_float_array, is_mesh_like
-from .landmarks import is_landmark_file, load_landmarks
+from .landmarks import Landmarks, is_landmark_file, load_landmarks
 from .meshes import load_keyframes
 
 __all__ = ["as_shapes", "shape_space", "landmark_shapes"]
@@ -46,7 +46,9 @@ def as_shapes(shapes: Shapes, weights: Weights = None,
 
     Parameters
     ----------
-    shapes : sequence of paths, meshes or (k, m) arrays
+    shapes : sequence of paths, meshes or (k, m) arrays, or Landmarks
+        A :class:`~morph.io.landmarks.Landmarks` (or several) is a landmark file read with
+        any of the reader's options: ``load_landmarks(path, negative_missing=True)``.
     weights : "area", "uniform", array_like or None, default: None
     name : str, default: "shapes"
 
@@ -55,9 +57,13 @@ def as_shapes(shapes: Shapes, weights: Weights = None,
     configurations : ndarray, shape (n, k, m)
     weights : ndarray, shape (k,), or None
     """
+    if isinstance(shapes, Landmarks):  # a file read with the reader's own options
+        shapes = shapes.coords
     if isinstance(shapes, np.ndarray) and shapes.ndim != 3:
         raise InvalidInputError(f"`{name}` must be a sequence of (k, m) configurations")
     items = list(shapes)
+    if items and all(isinstance(i, Landmarks) for i in items):
+        items = list(np.concatenate([i.coords for i in items]))
     if len(items) == 0:
         raise InvalidInputError(f"`{name}` is empty")
     if any(is_landmark_file(i) for i in items):
@@ -92,7 +98,7 @@ def as_shapes(shapes: Shapes, weights: Weights = None,
     return np.stack(xs), weights
 
 
-def landmark_shapes(paths) -> tuple[np.ndarray, list[str]]:
+def landmark_shapes(paths, **reader) -> tuple[np.ndarray, list[str]]:
     """The configurations of one or more landmark files, concatenated, and a label for each
     (``file:id``).
 
@@ -101,6 +107,8 @@ def landmark_shapes(paths) -> tuple[np.ndarray, list[str]]:
     paths : sequence of paths
         TPS, NTS, CSV or TSV files (:func:`~morph.io.landmarks.load_landmarks`) with the same
         number of landmarks and dimension.
+    **reader
+        ``curves``, ``negative_missing``, ``dim``: the reader's options, for every file.
 
     Returns
     -------
@@ -111,7 +119,7 @@ def landmark_shapes(paths) -> tuple[np.ndarray, list[str]]:
     if not all(is_landmark_file(p) for p in paths):
         bad = next(p for p in paths if not is_landmark_file(p))
         raise InvalidInputError(f"{bad}: landmark files and meshes cannot be mixed")
-    sets = [load_landmarks(p) for p in paths]
+    sets = [load_landmarks(p, **reader) for p in paths]
     for p, lm in zip(paths[1:], sets[1:], strict=True):
         if lm.coords.shape[1:] != sets[0].coords.shape[1:]:
             raise InvalidInputError(
