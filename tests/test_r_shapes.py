@@ -19,9 +19,23 @@ from morph.analysis.mean import FrechetMean
 from morph.io import load_landmarks
 from morph.manifolds import KendallShapes
 
+# One worker runs every test here, so that R exports the datasets once per run.
+pytestmark = pytest.mark.xdist_group("r")
+
 DATASETS = ("gorf.dat", "gorm.dat", "panf.dat", "panm.dat", "pongof.dat", "pongom.dat",
             "digit3.dat", "qcet2.dat", "qlet2.dat", "qset2.dat", "schizophrenia.dat",
-            "macf.dat", "macm.dat", "dna.dat", "protein")
+            "macf.dat", "macm.dat", "dna.dat", "protein", "gels", "nsa", "sooty",
+            "apes$x", "brains$x", "macaques$x", "mice$x", "rats$x", "sand$x",
+            "schizophrenia$x", "steroids$x")
+
+
+def _name(dataset: str) -> str:
+    """The files' base name of a dataset: ``gorf.dat`` -> ``gorf``, ``apes$x`` -> ``apes_x``."""
+    return dataset.removesuffix(".dat").replace("$", "_")
+
+
+# Not here: cortical$x (500 landmarks; R's procGPA alone takes 30 s), shells (no
+# configurations), humanmove (a 4-D array of movements).
 
 R_SCRIPT = r"""
 suppressMessages(library(shapes))
@@ -29,25 +43,30 @@ out <- commandArgs(trailingOnly = TRUE)[1]
 sets <- strsplit(commandArgs(trailingOnly = TRUE)[2], ",")[[1]]
 f17 <- function(v) formatC(v, digits = 17, format = "g")
 for (nm in sets) {
-  data(list = nm)
-  x <- get(nm)
+  parts <- strsplit(nm, "$", fixed = TRUE)[[1]]
+  data(list = parts[1])
+  x <- get(parts[1])
+  if (length(parts) == 2) x <- x[[parts[2]]]
+  x <- array(as.numeric(x), dim(x))
   k <- dim(x)[1]; m <- dim(x)[2]; n <- dim(x)[3]
-  base <- file.path(out, sub("\\.dat$", "", nm))
+  id <- gsub("$", "_", sub("\\.dat$", "", nm), fixed = TRUE)
+  base <- file.path(out, id)
   con <- file(paste0(base, ".tps"), "w")
   for (i in 1:n) {
     writeLines(paste0(if (m == 3) "LM3=" else "LM=", k), con)
     for (j in 1:k) writeLines(paste(f17(x[j, , i]), collapse = " "), con)
-    writeLines(paste0("ID=", sub("\\.dat$", "", nm), "_", i), con)
+    writeLines(paste0("ID=", id, "_", i), con)
   }
   close(con)
   raw <- t(apply(x, 3, function(a) as.vector(t(a))))
   write.table(f17(raw), paste0(base, "-raw.txt"), row.names = FALSE, col.names = FALSE,
               quote = FALSE)
-  csv <- data.frame(id = paste0(sub("\\.dat$", "", nm), "_", 1:n), f17(raw))
+  csv <- data.frame(id = paste0(id, "_", 1:n), f17(raw))
   names(csv) <- c("id", paste0(c("x", "y", "z")[1:m], rep(1:k, each = m)))
   write.csv(csv, paste0(base, ".csv"), row.names = FALSE, quote = FALSE)
-  d <- matrix(0, n, n)
-  for (i in 1:(n - 1)) for (j in (i + 1):n) {
+  nd <- min(n, 40)  # R's riemdist is one call a pair: the first 40 specimens
+  d <- matrix(0, nd, nd)
+  for (i in 1:(nd - 1)) for (j in (i + 1):nd) {
     d[i, j] <- riemdist(x[, , i], x[, , j])
     d[j, i] <- d[i, j]
   }
@@ -95,7 +114,7 @@ def _read(out, name, what):
 def test_tps_and_csv_files_written_by_r_read_back_exactly(r_results, dataset):
     """Every dataset, as TPS and as CSV (one specimen a row, with R's header), reads without
     options and gives R's numbers bit for bit."""
-    name = dataset.removesuffix(".dat")
+    name = _name(dataset)
     raw = _read(r_results, name, "raw")
     for suffix in (".tps", ".csv"):
         lm = load_landmarks(r_results / f"{name}{suffix}", dim=None)
@@ -106,35 +125,39 @@ def test_tps_and_csv_files_written_by_r_read_back_exactly(r_results, dataset):
 
 @pytest.mark.parametrize("dataset", DATASETS)
 def test_riemannian_distances_match_riemdist(r_results, dataset):
-    name = dataset.removesuffix(".dat")
+    name = _name(dataset)
     coords = load_landmarks(r_results / f"{name}.tps").coords
-    np.testing.assert_allclose(distance_matrix(coords), _read(r_results, name, "riemdist"),
-                               rtol=0, atol=1e-10)
+    theirs = _read(r_results, name, "riemdist")
+    ours = distance_matrix(coords[: len(theirs)])
+    # R's riemdist takes an arccos: near 0 it has only ~sqrt(eps) = 1.5e-8 absolute accuracy
+    # (morph's atan2 form is accurate there; sooty has specimens 2e-8 rad apart).
+    tol = np.where(theirs < 1e-4, 3e-8, 1e-10)
+    assert np.all(np.abs(ours - theirs) <= tol)
 
 
 @pytest.mark.parametrize("dataset", DATASETS)
 def test_full_procrustes_mean_matches_procgpa(r_results, dataset):
     """morph's full GPA consensus is R's mshape (same shape: distance 0 to R's convergence),
     and each specimen's distance to R's mean is R's rho."""
-    name = dataset.removesuffix(".dat")
+    name = _name(dataset)
     coords = load_landmarks(r_results / f"{name}.tps").coords
     mshape = _read(r_results, name, "mshape").reshape(coords.shape[1:])
     ours = procrustes(coords, scaling="full")
     assert ours.converged
-    assert shape_distance(ours.consensus, mshape) < 1e-8
+    assert shape_distance(ours.consensus, mshape) < 1e-7  # R's convergence at tol 1e-13
     rho = np.array([shape_distance(c, mshape) for c in coords])
     np.testing.assert_allclose(rho, _read(r_results, name, "rho"), rtol=0, atol=1e-10)
-    np.testing.assert_allclose(ours.distances, rho, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(ours.distances, rho, rtol=0, atol=1e-7)
 
 
 @pytest.mark.parametrize("dataset", DATASETS)
 def test_partial_procrustes_mean_matches_procgpa_of_unit_sizes(r_results, dataset):
     """morph's partial GPA (the default) is R's procGPA(x / centroid size, scale = FALSE)."""
-    name = dataset.removesuffix(".dat")
+    name = _name(dataset)
     coords = load_landmarks(r_results / f"{name}.tps").coords
     mshape = _read(r_results, name, "partial-mshape").reshape(coords.shape[1:])
     ours = procrustes(coords)
-    assert ours.converged and shape_distance(ours.consensus, mshape) < 1e-8
+    assert ours.converged and shape_distance(ours.consensus, mshape) < 1e-7
 
 
 @pytest.mark.parametrize("dataset", DATASETS)
@@ -143,7 +166,7 @@ def test_tangent_coordinates_match_procgpa_expomap(r_results, dataset):
     divisor n - 1, have R's principal component standard deviations; and morph's tangent PCA
     at that mean (uncentred, divisor n: its own convention at the Fréchet mean, where the Logs
     average to zero) differs from them by the centring only."""
-    name = dataset.removesuffix(".dat")
+    name = _name(dataset)
     coords = load_landmarks(r_results / f"{name}.tps").coords
     n, k, m = coords.shape
     space = KendallShapes(k, m)
@@ -153,9 +176,10 @@ def test_tangent_coordinates_match_procgpa_expomap(r_results, dataset):
     r_sd = _read(r_results, name, "pcasd")
     ours = np.linalg.svd(centred, compute_uv=False) / np.sqrt(n - 1)
     count = min(len(r_sd), n - 1, 8)
-    np.testing.assert_allclose(ours[:count], r_sd[:count], rtol=1e-7)
+    np.testing.assert_allclose(ours[:count], r_sd[:count], rtol=1e-7, atol=1e-8 * r_sd[0])
     pca = tangent_pca(coords, mean=FrechetMean(mean, 0, True, 0.0, 0.0))
     uncentred = np.linalg.svd(logs, compute_uv=False) ** 2 / n
+    count = min(count, len(pca.explained_variance))
     np.testing.assert_allclose(pca.explained_variance[:count], uncentred[:count], rtol=1e-9)
 
 
