@@ -521,3 +521,45 @@ def test_landmarks_read_with_options_go_wherever_paths_go(tmp_path):
     np.testing.assert_allclose(distance_matrix(lm), distance_matrix([path]), atol=1e-15)
     np.testing.assert_allclose(procrustes([lm]).consensus, procrustes(coords).consensus,
                                atol=1e-15)
+
+
+def test_group_plots_colour_by_group_with_legend_outlines_and_equal_aspect(tmp_path):
+    """plot_pca / plot_mds with groups: one colour per group, a legend naming each with its
+    count, hulls or ellipses, labels optional; the PCA plot has equal scales on both axes."""
+    import matplotlib
+    from imageio.v3 import imread
+
+    from morph.cli import main
+    from morph.render import plot_mds, plot_pca
+
+    rng = np.random.default_rng(3)
+    base = rng.normal(size=(6, 2))
+    coords = np.concatenate([base + [[0.3 * g, 0]] * (np.arange(6) == 0)[:, None]
+                             + 0.03 * rng.normal(size=(8, 6, 2)) for g in range(3)])
+    groups = ["a"] * 8 + ["b"] * 8 + ["c"] * 8
+    for plot in (plot_pca, plot_mds):
+        for outline in ("none", "hull", "ellipse"):
+            fig = plot(list(coords), groups=groups, outline=outline, show_labels=False)
+            ax = fig.axes[0]
+            assert [t.get_text() for t in ax.get_legend().get_texts()] == [
+                "a (8)", "b (8)", "c (8)"]
+            assert len(ax.texts) == 0  # no labels
+            colours = {tuple(c.get_facecolor()[0]) for c in ax.collections
+                       if len(c.get_offsets()) == 8}
+            assert len(colours) == 3
+            if outline != "none":
+                assert len(ax.lines) >= 3
+            assert ax.get_aspect() == 1.0
+    labelled = plot_pca(list(coords), groups=groups)
+    assert len(labelled.axes[0].texts) == 24
+    write_tps(tmp_path / "x.tps", coords, [f"s{i}" for i in range(24)])
+    (tmp_path / "g.csv").write_text("".join(f"s{i},{g}\n" for i, g in enumerate(groups)))
+    out = tmp_path / "pca.png"
+    assert main(["plot", "pca", str(tmp_path / "x.tps"), "--groups", str(tmp_path / "g.csv"),
+                 "--outline", "hull", "-o", str(out)]) == 0
+    img = imread(out)[..., :3].reshape(-1, 3).astype(int)
+    tab10 = (np.array([matplotlib.colormaps["tab10"](i)[:3] for i in range(3)]) * 255).round()
+    for colour in tab10:  # every group's colour is drawn
+        assert (np.abs(img - colour).sum(axis=1) < 6).sum() > 50
+    assert main(["plot", "scree", str(tmp_path / "x.tps"), "--groups", str(tmp_path / "g.csv"),
+                 "-o", str(tmp_path / "s.png")]) == 2

@@ -242,10 +242,19 @@ def cmd_plot(args) -> int:
         w = vertex_weights(shapes, faces, args.weights)
     if args.kind in ("pca", "scree", "modes") and len(shapes) < 3:
         raise MorphError(f"{args.kind} needs at least 3 shapes, got {len(shapes)}")
+    groups = None
+    if args.groups is not None or args.by_file or args.outline != "none":
+        if args.kind not in ("pca", "mds"):
+            raise MorphError(f"--groups, --by-file and --outline are for plot pca and plot "
+                             f"mds, not {args.kind}")
+        if args.groups is None and not args.by_file:
+            raise MorphError("--outline needs --groups or --by-file")
+        groups = specimen_groups(args, names, list(args.shapes))
+    scatter = {"groups": groups, "outline": args.outline, "show_labels": not args.no_labels}
     if args.kind == "distances":
         fig = plot_distances(shapes, labels=names, weights=w)
     elif args.kind == "mds":
-        fig = plot_mds(shapes, labels=names, weights=w)
+        fig = plot_mds(shapes, labels=names, weights=w, **scatter)
     elif args.kind == "scree":
         fig = plot_scree(shapes, weights=w)
     elif args.kind == "modes":
@@ -257,7 +266,7 @@ def cmd_plot(args) -> int:
                      else MeshMorph(shapes, faces, weights=w, pose="fixed"))
             curve = morph.frames(morph.sample_times(CURVE_SAMPLES))
         fig = plot_pca(shapes, components=args.components, labels=names, weights=w,
-                       curve=curve)
+                       curve=curve, **scatter)
     path = save_figure(fig, args.output, inputs=inputs)
     print(f"wrote {path} ({args.kind}, {plural(len(shapes), 'shape')})")
     return 0

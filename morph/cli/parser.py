@@ -211,6 +211,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="pca: the two components to plot, from 1")
     p.add_argument("--curve", action="store_true",
                    help="pca: draw the C1 morph through the shapes, in their order")
+    which = p.add_mutually_exclusive_group()
+    which.add_argument("--groups", type=Path, metavar="FILE",
+                       help="pca, mds: colour the points by group, from a CSV/TSV of "
+                            "id,group rows (with a legend)")
+    which.add_argument("--by-file", action="store_true",
+                       help="pca, mds: each landmark file is one group")
+    p.add_argument("--outline", default="none", choices=("none", "hull", "ellipse"),
+                   help="pca, mds with groups: each group's convex hull or 95%% ellipse")
+    p.add_argument("--no-labels", action="store_true", help="pca, mds: no point labels")
     p.add_argument("--modes", type=positive_parser(int, 16), default=3,
                    help="modes: how many rows (at most n - 1 for n shapes)")
     p.add_argument("--links", type=Path, metavar="FILE",

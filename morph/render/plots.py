@@ -115,13 +115,21 @@ def classical_mds(distances: np.ndarray, n_components: int = 2) -> tuple[np.ndar
 
 
 def plot_mds(shapes: Shapes | None = None, *, distances: np.ndarray | None = None,
-             labels: Sequence[str] | None = None, weights: Weights = None):
+             labels: Sequence[str] | None = None, weights: Weights = None,
+             groups: Sequence[str] | None = None, outline: str = "none",
+             show_labels: bool = True):
     """Classical MDS of the shape distances in the plane, points labelled.
 
     Parameters
     ----------
     shapes, distances, labels, weights
         As for :func:`plot_distances`.
+    groups : sequence of str, optional
+        A group per shape: points coloured by group, with a legend.
+    outline : {"none", "hull", "ellipse"}, default: "none"
+        With groups: each group's convex hull, or its 95% normal ellipse.
+    show_labels : bool, default: True
+        Write each point's label.
 
     Returns
     -------
@@ -140,14 +148,61 @@ def plot_mds(shapes: Shapes | None = None, *, distances: np.ndarray | None = Non
     share = lam[:2] / positive * 100 if positive > 0 else np.zeros(2)
     fig = _figure()
     ax = fig.subplots()
-    ax.scatter(xy[:, 0], xy[:, 1], color="#b5651d", zorder=3)
-    _annotate(ax, xy, names)
+    _scatter(ax, xy, names, groups, outline, show_labels)
     ax.set_xlabel(f"MDS 1 ({share[0]:.1f}%)")
     ax.set_ylabel(f"MDS 2 ({share[1]:.1f}%)")
     ax.set_title("Classical MDS of the shape distances")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
     return fig
+
+
+#: Colours of the groups (matplotlib's tab10 order), and the outlines they may get.
+GROUP_OUTLINES = ("none", "hull", "ellipse")
+
+
+def _scatter(ax, xy: np.ndarray, names: list[str], groups: Sequence[str] | None,
+             outline: str, show_labels: bool) -> None:
+    """The points, coloured by group with a legend and an optional outline per group (convex
+    hull, or the 95% normal ellipse of its scores: the covariance ellipse at chi-square(2)
+    quantile 5.99), and their labels unless turned off."""
+    if outline not in GROUP_OUTLINES:
+        raise InvalidInputError(f"`outline` must be one of {', '.join(GROUP_OUTLINES)}, got "
+                                f"{outline!r}")
+    if groups is None:
+        ax.scatter(xy[:, 0], xy[:, 1], color="#b5651d", zorder=3)
+    else:
+        groups = [str(g) for g in groups]
+        if len(groups) != len(xy):
+            raise InvalidInputError(f"`groups` has {len(groups)} labels for {len(xy)} shapes")
+        import matplotlib
+
+        colours = matplotlib.colormaps["tab10"]
+        for c, name in enumerate(dict.fromkeys(groups)):
+            sel = np.array([g == name for g in groups])
+            colour = colours(c % 10)
+            pts = xy[sel]
+            ax.scatter(pts[:, 0], pts[:, 1], color=colour, zorder=3,
+                       label=f"{name} ({int(sel.sum())})")
+            if outline == "hull" and len(pts) >= 3:
+                from scipy.spatial import ConvexHull, QhullError
+
+                try:
+                    ring = pts[ConvexHull(pts).vertices]
+                except QhullError:  # collinear points: no area to outline
+                    continue
+                ax.fill(ring[:, 0], ring[:, 1], color=colour, alpha=0.12, zorder=1)
+                ax.plot(*np.r_[ring, ring[:1]].T, color=colour, lw=1, zorder=2)
+            elif outline == "ellipse" and len(pts) >= 3:
+                vals, vecs = np.linalg.eigh(np.cov(pts, rowvar=False))
+                angle = np.linspace(0, 2 * np.pi, 121)
+                circle = np.c_[np.cos(angle), np.sin(angle)] * np.sqrt(5.991 * np.maximum(
+                    vals, 0))
+                ring = pts.mean(axis=0) + circle @ vecs.T
+                ax.plot(ring[:, 0], ring[:, 1], color=colour, lw=1, zorder=2)
+        ax.legend(loc="best", fontsize=8)
+    if show_labels:
+        _annotate(ax, xy, names)
 
 
 def _annotate(ax, xy: np.ndarray, names: list[str]) -> None:
@@ -158,9 +213,11 @@ def _annotate(ax, xy: np.ndarray, names: list[str]) -> None:
 
 def plot_pca(shapes: Shapes, *, components: tuple[int, int] = (1, 2),
              labels: Sequence[str] | None = None, weights: Weights = None,
-             curve: np.ndarray | None = None):
-    """Tangent-PCA scores on two components (numbered from 1), points labelled; ``curve``
-    (configurations (F, k, d), e.g. a morph's frames) is drawn as a line through them.
+             curve: np.ndarray | None = None, groups: Sequence[str] | None = None,
+             outline: str = "none", show_labels: bool = True):
+    """Tangent-PCA scores on two components (numbered from 1), points labelled, equal scales
+    on both axes (distances in the picture are tangent distances); ``curve`` (configurations
+    (F, k, d), e.g. a morph's frames) is drawn as a line through them.
 
     Parameters
     ----------
@@ -169,6 +226,8 @@ def plot_pca(shapes: Shapes, *, components: tuple[int, int] = (1, 2),
     labels : sequence of str, optional
     weights : see :mod:`morph.io.inputs`
     curve : ndarray, shape (F, k, d), optional
+    groups, outline, show_labels
+        As for :func:`plot_mds`.
 
     Returns
     -------
@@ -189,10 +248,11 @@ def plot_pca(shapes: Shapes, *, components: tuple[int, int] = (1, 2),
     if curve is not None:
         path = pca.transform(curve)
         ax.plot(path[:, i], path[:, j], color="#4a6fa5", lw=1.5, label="C1 morph", zorder=2)
-        ax.legend(loc="best", fontsize=8)
+        if groups is None:
+            ax.legend(loc="best", fontsize=8)
     xy = pca.scores[:, [i, j]]
-    ax.scatter(xy[:, 0], xy[:, 1], color="#b5651d", zorder=3)
-    _annotate(ax, xy, names)
+    _scatter(ax, xy, names, groups, outline, show_labels)
+    ax.set_aspect("equal", adjustable="datalim")
     r = pca.explained_variance_ratio * 100
     ax.set_xlabel(f"PC {i + 1} ({r[i]:.1f}%)")
     ax.set_ylabel(f"PC {j + 1} ({r[j]:.1f}%)")
