@@ -333,3 +333,36 @@ def test_test_command_by_file_and_by_groups_table(tmp_path, capsys):
     table.write_text("a0,f,extra\n")
     assert run(["test", tmp_path / "all.tps", "--groups", table]) == 2
     assert "line 1" in capsys.readouterr().err
+
+
+def test_groups_from_a_csv_column_and_from_an_id_pattern(tmp_path, capsys):
+    """A landmark CSV's 'group' column and a regular expression on TPS IDs give the same
+    groups as an id,group table; a pattern that misses an ID is a one-line error."""
+    from morph.io import load_landmarks, write_tps
+
+    rng = np.random.default_rng(5)
+    base = rng.normal(size=(5, 2))
+    coords = np.concatenate([base + 0.05 * rng.normal(size=(6, 5, 2)),
+                             base + [[0.3, 0]] * (np.arange(5) == 0)[:, None]
+                             + 0.05 * rng.normal(size=(6, 5, 2))])
+    ids = [f"gor_{i}" for i in range(6)] + [f"pan_{i}" for i in range(6)]
+    write_tps(tmp_path / "x.tps", coords, ids)
+    flat = coords.reshape(12, -1)
+    header = "id,group," + ",".join(f"{a}{j + 1}" for j in range(5) for a in "xy")
+    rows = [f"{i},{i[:3]}," + ",".join(repr(float(v)) for v in r) for i, r in zip(ids, flat)]
+    (tmp_path / "x.csv").write_text(header + "\n" + "\n".join(rows) + "\n")
+    lm = load_landmarks(tmp_path / "x.csv")
+    assert lm.groups == tuple(i[:3] for i in ids)
+    np.testing.assert_array_equal(lm.coords, coords)
+    (tmp_path / "g.csv").write_text("".join(f"{i},{i[:3]}\n" for i in ids))
+    outputs = []
+    for args in (["x.tps", "--groups", "g.csv"], ["x.csv"], ["x.tps", "--group-pattern",
+                                                              "^([a-z]+)_"]):
+        assert run(["test", *[tmp_path / a if a.startswith("x.") or a == "g.csv" else a
+                              for a in args], "--permutations", "19"]) == 0
+        outputs.append(capsys.readouterr().out)
+    assert outputs[0] == outputs[1] == outputs[2]
+    assert run(["test", tmp_path / "x.tps", "--group-pattern", "^gor"]) == 2
+    assert "'pan_0' does not match" in capsys.readouterr().err
+    assert run(["test", tmp_path / "x.tps"]) == 2
+    assert "no groups" in capsys.readouterr().err

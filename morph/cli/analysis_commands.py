@@ -157,27 +157,48 @@ def cmd_procrustes(args) -> int:
     return 0
 
 
-def specimen_groups(args, names: list[str], files: list[Path]) -> list[str]:
-    """The group of every specimen: its file (``--by-file``) or the ``--groups`` table, matched
-    on the specimen's id (or ``file:id`` with several files)."""
+def specimen_groups(args, names: list[str], files: list[Path]) -> list[str] | None:
+    """The group of every specimen, from (in this order) the ``--groups`` table (matched on
+    the specimen's id, or ``file:id`` with several files), ``--by-file``, ``--group-pattern``
+    (a regular expression on the ids: its first parenthesised group, else the whole match),
+    or the files' own ``group`` column; None when none of them says."""
+    import re
+
     from ..io.landmarks import load_groups, load_landmarks
 
-    if args.groups is None:
+    if args.groups is not None:
+        table = load_groups(args.groups)
+        out = []
+        for name in names:
+            short = name.split(":", 1)[1] if ":" in name and name not in table else name
+            if name in table:
+                out.append(table[name])
+            elif short in table:
+                out.append(table[short])
+            else:
+                raise MorphError(f"{args.groups}: no group for specimen {name!r}")
+        return out
+    sets = [load_landmarks(f, **reader_options(args)) for f in files]
+    if args.by_file:
         if len(files) < 2:
             raise MorphError("--by-file needs one landmark file per group (at least two)")
-        counts = [len(load_landmarks(f, **reader_options(args)).ids) for f in files]
-        return [f.name for f, c in zip(files, counts, strict=True) for _ in range(c)]
-    table = load_groups(args.groups)
-    out = []
-    for name in names:
-        short = name.split(":", 1)[1] if ":" in name and name not in table else name
-        if name in table:
-            out.append(table[name])
-        elif short in table:
-            out.append(table[short])
-        else:
-            raise MorphError(f"{args.groups}: no group for specimen {name!r}")
-    return out
+        return [f.name for f, lm in zip(files, sets, strict=True) for _ in lm.ids]
+    if args.group_pattern is not None:
+        try:
+            pattern = re.compile(args.group_pattern)
+        except re.error as exc:
+            raise MorphError(f"--group-pattern: not a regular expression ({exc})") from None
+        out = []
+        for sid in (i for lm in sets for i in lm.ids):
+            match = pattern.search(sid)
+            if match is None:
+                raise MorphError(f"--group-pattern: specimen {sid!r} does not match "
+                                 f"{args.group_pattern!r}")
+            out.append(match.group(1) if pattern.groups else match.group(0))
+        return out
+    if all(lm.groups for lm in sets):
+        return [g for lm in sets for g in lm.groups]
+    return None
 
 
 def cmd_test(args) -> int:
@@ -188,6 +209,9 @@ def cmd_test(args) -> int:
         raise MorphError("test takes landmark files (.tps, .nts, .csv, .tsv)")
     configs, names = landmark_shapes(args.shapes, **reader_options(args))
     groups = specimen_groups(args, names, list(args.shapes))
+    if groups is None:
+        raise MorphError("no groups: give --groups FILE, --by-file or --group-pattern REGEX, "
+                         "or a landmark CSV with a 'group' column")
     labels = sorted(set(groups), key=groups.index)
     print(f"{len(configs)} specimens of {configs.shape[1]} landmarks in {configs.shape[2]}-D, "
           f"{len(labels)} groups: " + ", ".join(f"{g} ({groups.count(g)})" for g in labels))
@@ -243,13 +267,15 @@ def cmd_plot(args) -> int:
     if args.kind in ("pca", "scree", "modes") and len(shapes) < 3:
         raise MorphError(f"{args.kind} needs at least 3 shapes, got {len(shapes)}")
     groups = None
-    if args.groups is not None or args.by_file or args.outline != "none":
+    asked = args.groups is not None or args.by_file or args.group_pattern is not None
+    if asked or args.outline != "none":
         if args.kind not in ("pca", "mds"):
-            raise MorphError(f"--groups, --by-file and --outline are for plot pca and plot "
-                             f"mds, not {args.kind}")
-        if args.groups is None and not args.by_file:
-            raise MorphError("--outline needs --groups or --by-file")
-        groups = specimen_groups(args, names, list(args.shapes))
+            raise MorphError(f"--groups, --by-file, --group-pattern and --outline are for plot "
+                             f"pca and plot mds, not {args.kind}")
+    if args.kind in ("pca", "mds") and names_landmark_files(args.shapes):
+        groups = specimen_groups(args, names, list(args.shapes))  # a group column colours too
+    if args.outline != "none" and groups is None:
+        raise MorphError("--outline needs groups (--groups, --by-file, --group-pattern)")
     scatter = {"groups": groups, "outline": args.outline, "show_labels": not args.no_labels}
     if args.kind == "distances":
         fig = plot_distances(shapes, labels=names, weights=w)

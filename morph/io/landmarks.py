@@ -58,6 +58,8 @@ class Landmarks:
     n_curve_points : int
         How many of the k landmarks are curve semilandmarks (the last ones).
     path : Path or None
+    groups : tuple of str
+        A CSV/TSV file's ``group`` column, one per specimen (empty where the file has none).
     """
 
     coords: np.ndarray
@@ -65,6 +67,7 @@ class Landmarks:
     images: tuple[str, ...] = ()
     n_curve_points: int = 0
     path: Path | None = None
+    groups: tuple[str, ...] = ()
 
     def __len__(self) -> int:
         return len(self.coords)
@@ -141,7 +144,8 @@ def load_landmarks(path: str | os.PathLike, *, curves: str = "keep",
         raise LandmarkFileError(f"{name}: {coords.shape[1]} landmarks per specimen; shapes "
                                 "need at least 3")
     _check_complete(coords, ids, name, negative_missing)
-    return Landmarks(coords, *out[1:], path=path)
+    groups = out[4] if len(out) > 4 else ()
+    return Landmarks(coords, *out[1:4], path=path, groups=groups)
 
 
 def _number(token: str, name: str, where: str) -> float:
@@ -408,6 +412,14 @@ def _read_table(text: str, name: str, delimiter: str, dim: int | None):
                 "or coordinates? Add a header row (id,x1,y1,...)")
     start = 1 if has_id else 0
     width = len(header) if header is not None else len(body[0][1])
+    # A "group" column (a header cell named so, after the id) holds each specimen's group.
+    group_col = next((c for c in range(start, len(names)) if names[c] == "group"), None)
+    if group_col is not None:
+        keep = [c for c in range(width) if c != group_col]
+        header = [header[c] for c in keep]
+        groups = tuple(r[group_col].strip() if len(r) == width else "" for _, r in body)
+        body = [(n, [r[c] for c in keep] if len(r) == width else r) for n, r in body]
+        width -= 1
     if header is not None:
         axes = {m.group(1).lower() for m in map(_AXIS.match, header[start:]) if m}
         if axes:
@@ -431,6 +443,11 @@ def _read_table(text: str, name: str, delimiter: str, dim: int | None):
         values.append([_number(c, name, f"specimen {sid!r}, landmark {j // dim + 1}")
                        for j, c in enumerate(row[start:])])
     coords = np.array(values, dtype=float).reshape(len(body), -1, dim)
+    if group_col is not None:
+        missing = [i for i, g in zip(ids, groups, strict=True) if not g]
+        if missing:
+            raise LandmarkFileError(f"{name}: specimen {missing[0]!r} has no group")
+        return coords, tuple(ids), (), 0, groups
     return coords, tuple(ids), (), 0
 
 
