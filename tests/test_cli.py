@@ -349,7 +349,8 @@ def test_groups_from_a_csv_column_and_from_an_id_pattern(tmp_path, capsys):
     write_tps(tmp_path / "x.tps", coords, ids)
     flat = coords.reshape(12, -1)
     header = "id,group," + ",".join(f"{a}{j + 1}" for j in range(5) for a in "xy")
-    rows = [f"{i},{i[:3]}," + ",".join(repr(float(v)) for v in r) for i, r in zip(ids, flat)]
+    rows = [f"{i},{i[:3]}," + ",".join(repr(float(v)) for v in r)
+            for i, r in zip(ids, flat, strict=True)]
     (tmp_path / "x.csv").write_text(header + "\n" + "\n".join(rows) + "\n")
     lm = load_landmarks(tmp_path / "x.csv")
     assert lm.groups == tuple(i[:3] for i in ids)
