@@ -26,7 +26,11 @@ DATASETS = ("gorf.dat", "gorm.dat", "panf.dat", "panm.dat", "pongof.dat", "pongo
             "digit3.dat", "qcet2.dat", "qlet2.dat", "qset2.dat", "schizophrenia.dat",
             "macf.dat", "macm.dat", "dna.dat", "protein", "gels", "nsa", "sooty",
             "apes$x", "brains$x", "macaques$x", "mice$x", "rats$x", "sand$x",
-            "schizophrenia$x", "steroids$x")
+            "schizophrenia$x", "steroids$x", "cortical$x")
+#: Datasets R only writes out and measures distances on (its procGPA of cortical's 500
+#: landmarks alone takes 30 s): they are read back and compared, not Procrustes-analysed.
+READ_ONLY = ("cortical$x",)
+ANALYSED = tuple(d for d in DATASETS if d not in READ_ONLY)
 
 
 def _name(dataset: str) -> str:
@@ -34,8 +38,7 @@ def _name(dataset: str) -> str:
     return dataset.removesuffix(".dat").replace("$", "_")
 
 
-# Not here: cortical$x (500 landmarks; R's procGPA alone takes 30 s), shells (no
-# configurations), humanmove (a 4-D array of movements).
+# Not here: shells (no configurations), humanmove (a 4-D array of movements).
 
 R_SCRIPT = r"""
 suppressMessages(library(shapes))
@@ -72,6 +75,7 @@ for (nm in sets) {
   }
   write.table(f17(d), paste0(base, "-riemdist.txt"), row.names = FALSE, col.names = FALSE,
               quote = FALSE)
+  if (nm %in% strsplit(commandArgs(trailingOnly = TRUE)[3], ",")[[1]]) next
   g <- procGPA(x, scale = TRUE, tol1 = 1e-13, tol2 = 1e-13, proc.output = FALSE)
   write.table(f17(g$mshape), paste0(base, "-mshape.txt"), row.names = FALSE,
               col.names = FALSE, quote = FALSE)
@@ -100,7 +104,8 @@ def r_results(tmp_path_factory):
     out = tmp_path_factory.mktemp("r")
     script = out / "export.R"
     script.write_text(R_SCRIPT)
-    run = subprocess.run(["Rscript", str(script), str(out), ",".join(DATASETS)],
+    run = subprocess.run(["Rscript", str(script), str(out), ",".join(DATASETS),
+                          ",".join(READ_ONLY)],
                          capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stderr[-2000:]
     return out
@@ -135,7 +140,7 @@ def test_riemannian_distances_match_riemdist(r_results, dataset):
     assert np.all(np.abs(ours - theirs) <= tol)
 
 
-@pytest.mark.parametrize("dataset", DATASETS)
+@pytest.mark.parametrize("dataset", ANALYSED)
 def test_full_procrustes_mean_matches_procgpa(r_results, dataset):
     """morph's full GPA consensus is R's mshape (same shape: distance 0 to R's convergence),
     and each specimen's distance to R's mean is R's rho."""
@@ -150,7 +155,7 @@ def test_full_procrustes_mean_matches_procgpa(r_results, dataset):
     np.testing.assert_allclose(ours.distances, rho, rtol=0, atol=1e-7)
 
 
-@pytest.mark.parametrize("dataset", DATASETS)
+@pytest.mark.parametrize("dataset", ANALYSED)
 def test_partial_procrustes_mean_matches_procgpa_of_unit_sizes(r_results, dataset):
     """morph's partial GPA (the default) is R's procGPA(x / centroid size, scale = FALSE)."""
     name = _name(dataset)
@@ -160,7 +165,7 @@ def test_partial_procrustes_mean_matches_procgpa_of_unit_sizes(r_results, datase
     assert ours.converged and shape_distance(ours.consensus, mshape) < 1e-7
 
 
-@pytest.mark.parametrize("dataset", DATASETS)
+@pytest.mark.parametrize("dataset", ANALYSED)
 def test_tangent_coordinates_match_procgpa_expomap(r_results, dataset):
     """R's ``tangentcoords = "expomap"``: morph's Log maps at R's mean, centred, with R's
     divisor n - 1, have R's principal component standard deviations; and morph's tangent PCA
