@@ -189,6 +189,20 @@ class _WeightsAction(argparse.Action):
         namespace.weights_given = True
 
 
+def add_group_options(p: argparse.ArgumentParser, what: str = "") -> None:
+    """Where each specimen's group comes from (``morph test``, ``plot pca|mds``)."""
+    which = p.add_mutually_exclusive_group()
+    which.add_argument("--groups", type=Path, metavar="FILE",
+                       help=what + "a CSV/TSV of id,group rows (the specimens' IDs, or "
+                                   "file:ID with several files); default: the files' own "
+                                   "'group' column")
+    which.add_argument("--by-file", action="store_true",
+                       help=what + "each landmark file is one group")
+    which.add_argument("--group-pattern", metavar="REGEX",
+                       help=what + "the group is in each specimen's ID: the first "
+                                   "(parenthesised) group of REGEX, e.g. '^(gor|pan|pongo)'")
+
+
 def add_landmark_file_options(p: argparse.ArgumentParser) -> None:
     """The landmark reader's options (:func:`morph.io.load_landmarks`), for every command
     that reads landmark files."""

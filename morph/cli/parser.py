@@ -18,6 +18,7 @@ from .options import (
     Formatter,
     Parser,
     add_force_option,
+    add_group_options,
     add_landmark_file_options,
     add_look_options,
     add_morph_options,
@@ -189,15 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
                               "(Hotelling, Goodall, James; Procrustes ANOVA)")
     p.add_argument("shapes", nargs="+", type=Path, metavar="LANDMARKS",
                    help="landmark files (.tps, .nts, .csv, .tsv: every specimen)")
-    which = p.add_mutually_exclusive_group()
-    which.add_argument("--groups", type=Path, metavar="FILE",
-                       help="CSV/TSV of id,group rows (the specimens' IDs, or file:ID with "
-                            "several files); default: the files' own 'group' column")
-    which.add_argument("--by-file", action="store_true",
-                       help="each landmark file is one group")
-    which.add_argument("--group-pattern", metavar="REGEX",
-                       help="the group is in each specimen's ID: its first (parenthesised) "
-                            "group, e.g. '^(gor|pan|pongo)'")
+    add_group_options(p)
     p.add_argument("--permutations", type=positive_parser(int, 1_000_000), default=999,
                    metavar="N", help="permutations for the p-values (default 999)")
     p.add_argument("--seed", type=int, default=0, help="of the permutations (default 0)")
@@ -214,15 +207,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="pca: the two components to plot, from 1")
     p.add_argument("--curve", action="store_true",
                    help="pca: draw the C1 morph through the shapes, in their order")
-    which = p.add_mutually_exclusive_group()
-    which.add_argument("--groups", type=Path, metavar="FILE",
-                       help="pca, mds: colour the points by group, from a CSV/TSV of "
-                            "id,group rows (with a legend)")
-    which.add_argument("--by-file", action="store_true",
-                       help="pca, mds: each landmark file is one group")
-    which.add_argument("--group-pattern", metavar="REGEX",
-                       help="pca, mds: the group is in each specimen's ID (the first "
-                            "parenthesised group of REGEX)")
+    add_group_options(p, "pca, mds: colour the points by group (with a legend); ")
     p.add_argument("--outline", default="none", choices=("none", "hull", "ellipse"),
                    help="pca, mds with groups: each group's convex hull or 95%% ellipse")
     p.add_argument("--no-labels", action="store_true", help="pca, mds: no point labels")
