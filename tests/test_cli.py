@@ -367,3 +367,13 @@ def test_groups_from_a_csv_column_and_from_an_id_pattern(tmp_path, capsys):
     assert "'pan_0' does not match" in capsys.readouterr().err
     assert run(["test", tmp_path / "x.tps"]) == 2
     assert "no groups" in capsys.readouterr().err
+
+
+def test_modes_says_when_fewer_modes_exist_than_asked(tmp_path, capsys):
+    """4 shapes carry 3 modes: --modes 5 shows 3 and says so in one warning line."""
+    out = tmp_path / "m.gif"
+    assert run(["modes", *STAR[:4], "-o", out, "--modes", 5, "--frames", 4, "--size",
+                "160x48"]) == 0
+    err = capsys.readouterr().err
+    assert "--modes 5: 4 shapes carry 3 modes of variation; showing 3" in err
+    assert len([line for line in err.splitlines() if "warning" in line]) == 1

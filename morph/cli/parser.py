@@ -141,8 +141,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="meshes sharing connectivity (at least 3)")
     g = p.add_argument_group("modes")
     add_output_options(g)
-    g.add_argument("--modes", type=positive_parser(int, 16), default=2,
-                   help="number of modes, side by side")
+    g.add_argument("--modes", type=positive_parser(int, 16), default=3,
+                   help="number of modes, side by side (default 3, as plot modes; at most "
+                        "n - 1 for n shapes)")
     g.add_argument("--sigma", type=positive_parser(float, 100.0), default=2.0,
                    help="amplitude, in standard deviations along each mode")
     g.add_argument("--grid", type=Path, metavar="STILL",

@@ -141,6 +141,14 @@ def cmd_modes(args) -> int:
             raise MorphError(f"modes of variation need at least 3 shapes, got {len(vertices)}")
         pca = tangent_pca(vertices, weights=w)
         n_modes = min(args.modes, len(pca.components))
+        if n_modes < args.modes:
+            import warnings
+
+            from ..errors import InputWarning
+
+            warnings.warn(f"--modes {args.modes}: {plural(len(vertices), 'shape')} carry "
+                          f"{plural(n_modes, 'mode')} of variation; showing {n_modes}",
+                          InputWarning, stacklevel=2)
         amplitude = args.sigma * np.sin(2 * np.pi * np.arange(args.frames) / args.frames)
         dim = vertices[0].shape[1]
 
