@@ -306,3 +306,20 @@ def test_background_writer_discard_ends_a_blocked_write(monkeypatch):
     w.append(np.zeros((2, 2, 3), np.uint8))  # the second: blocks the writer thread
     w.discard()
     assert not w.thread.is_alive() and stuck.discards >= 1
+
+
+@pytest.mark.parametrize("background, rgb", [("white", (255, 255, 255)),
+                                             ("#203040", (0x20, 0x30, 0x40))])
+def test_gif_background_is_exact_in_every_frame(tmp_path, background, rgb):
+    """Every frame's palette holds the background colour exactly: the corners of every frame
+    of the limb GIF (one panel, and a comparison) are that colour, with no flicker."""
+    from morph.cli import main
+
+    for extra in ([], ["--compare", "kendall", "--space", "deformation"]):
+        out = tmp_path / f"limb{len(extra)}.gif"
+        assert main(["animate", *map(str, bundled_paths("limb")), "-o", str(out), "--frames",
+                     "12", "--size", "480x240", "--background", background, "--quiet",
+                     *extra]) == 0
+        frames = iio.imread(out)[..., :3]
+        corners = frames[:, [0, 0, -1, -1], [0, -1, 0, -1]]  # (F, 4, 3)
+        assert (corners == np.array(rgb, np.uint8)).all()

@@ -157,9 +157,28 @@ class GifWriter(Writer):
 
         rgb = np.ascontiguousarray(rgb[..., :3])
         step = self.PALETTE_STEP if min(rgb.shape[:2]) >= 16 * self.PALETTE_STEP else 1
-        palette = Image.fromarray(np.ascontiguousarray(rgb[::step, ::step])).quantize(
-            colors=self.colors, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+        sample = np.ascontiguousarray(rgb[::step, ::step])
+        # The frame's most frequent colour (the background) goes into every palette exactly,
+        # so that it does not flicker between neighbouring shades from frame to frame; the
+        # median cut chooses the others.
+        codes = sample.reshape(-1, 3).astype(np.uint32) @ np.array([65536, 256, 1], np.uint32)
+        values, counts = np.unique(codes, return_counts=True)
+        top = int(values[np.argmax(counts)])
+        background = [(top >> 16) & 255, (top >> 8) & 255, top & 255]
+        cut = Image.fromarray(sample).quantize(colors=max(1, self.colors - 1),
+                                               method=Image.Quantize.MEDIANCUT,
+                                               dither=Image.Dither.NONE)
+        used = len(cut.getcolors(256) or []) or max(1, self.colors - 1)
+        entries = cut.getpalette()[: 3 * used]
+        palette = Image.new("P", (1, 1))
+        palette.putpalette(background + entries)
         im = Image.fromarray(rgb).quantize(palette=palette, dither=Image.Dither.NONE)
+        # Pillow maps colours through a reduced-precision lookup (exact white can land on
+        # 250): the background's pixels are set to its entry by hand.
+        index = np.asarray(im).copy()
+        index[(rgb == np.array(background, np.uint8)).all(axis=-1)] = 0
+        im = Image.fromarray(index, "P")
+        im.putpalette(background + entries)
         if not self.started:
             header, _ = GifImagePlugin.getheader(im, info={"loop": 0, "duration": self.duration})
             for chunk in header:
