@@ -323,3 +323,25 @@ def test_gif_background_is_exact_in_every_frame(tmp_path, background, rgb):
         frames = iio.imread(out)[..., :3]
         corners = frames[:, [0, 0, -1, -1], [0, -1, 0, -1]]  # (F, 4, 3)
         assert (corners == np.array(rgb, np.uint8)).all()
+
+
+def test_titles_are_12px_the_same_in_every_panel_and_above_the_subject(tmp_path):
+    """At 240 px panel height, both panels' titles are at least 12 px tall and equally tall,
+    and no frame draws the subject into the title band."""
+    from morph.cli import main
+    from morph.render.framing import TITLE_BAND
+
+    out = tmp_path / "frames"
+    assert main(["animate", *map(str, bundled_paths("limb")), "-o", str(out), "--frames", "6",
+                 "--size", "480x240", "--space", "deformation", "--compare", "kendall",
+                 "--quiet"]) == 0
+    band = int(TITLE_BAND * 240)
+    for png in sorted(out.glob("*.png")):
+        img = iio.imread(png)[..., :3].astype(int)
+        heights = []
+        for panel in (img[:, :240], img[:, 240:]):
+            text = np.flatnonzero((panel[:band].mean(axis=-1) < 128).any(axis=1))
+            heights.append(text.max() - text.min() + 1)
+            subject = np.abs(panel - [0xd8, 0xa4, 0x7f]).sum(axis=-1) < 60
+            assert not subject[:band].any()
+        assert heights[0] == heights[1] >= 12

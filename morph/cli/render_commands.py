@@ -108,7 +108,7 @@ def cmd_modes(args) -> int:
     from ..geometry.weights import vertex_weights
     from ..io.meshes import load_keyframes
     from ..render import open_writer, render_frames
-    from ..render.framing import fit_view
+    from ..render.framing import TITLE_BAND, fit_view
 
     frame_count(args, 2)  # the size and frame-count bounds of animate
     landmarks = names_landmark_files(args.keyframes)
@@ -169,7 +169,7 @@ def cmd_modes(args) -> int:
             camera = landmark_camera(args, dim)
         width, height = style.size
         camera, bounds = fit_view((x for frame in mode_frames() for x in frame), camera,
-                                  width / n_modes / height, used)
+                                  width / n_modes / height, used, TITLE_BAND)
         info = render_frames(mode_frames(), faces, writer, n_frames=args.frames, bounds=bounds,
                              fps=args.fps, camera=camera, style=style, quiet=args.quiet,
                              jobs=worker_count(args), scheduler=args.scheduler)

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["Camera", "UP_AXES", "fit_view", "view_axes", "support_values", "MARGIN"]
+__all__ = ["Camera", "UP_AXES", "fit_view", "TITLE_BAND", "view_axes", "support_values", "MARGIN"]
 
 UP_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 
@@ -161,8 +161,13 @@ def support_values(frames: Iterable[np.ndarray], directions: np.ndarray,
     return support
 
 
+#: The fraction of a panel's height kept free at the top for its title (a 14th of the height
+#: for the text, half as much again for its margins).
+TITLE_BAND = 1.5 / 14
+
+
 def fit_view(frames: Iterable[np.ndarray], camera: Camera, aspect: float,
-             used: np.ndarray | None = None) -> tuple[Camera, np.ndarray]:
+             used: np.ndarray | None = None, top: float = 0.0) -> tuple[Camera, np.ndarray]:
     """The camera that frames all ``frames`` (see the module docstring), and their bounds.
 
     Parameters
@@ -175,6 +180,9 @@ def fit_view(frames: Iterable[np.ndarray], camera: Camera, aspect: float,
         Width / height of a panel.
     used : ndarray of int, optional
         The vertices drawn (those on a face).
+    top : float, default: 0
+        The fraction of the panel's height to keep free at the top (a title's band): the
+        view is backed off by 1 / (1 - top) and moved so that the frames fill the rest.
 
     Returns
     -------
@@ -197,6 +205,11 @@ def fit_view(frames: Iterable[np.ndarray], camera: Camera, aspect: float,
     dist = float(np.max(support[12:] - fits @ centre))
     # At least a little beyond the nearest point (a flat picture seen face-on has none).
     dist = max(dist, float(s_d - centre @ d) + 1e-9 * max(np.ptp(bounds), 1e-300))
-    eye = centre + d * dist / camera.zoom
+    dist /= camera.zoom
+    if 0 < top < 0.5:
+        dist /= 1 - top
+        # Raise the view by half the band: the frames then sit centred below the title.
+        centre = centre + u * (top / 2) * 2 * dist * np.tan(half_v)
+    eye = centre + d * dist
     position = (tuple(map(float, eye)), tuple(map(float, centre)), tuple(map(float, u)))
     return Camera(position=position, view_angle=camera.view_angle, up=camera.up), bounds

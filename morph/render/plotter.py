@@ -57,6 +57,10 @@ def _window_kind(off_screen: bool):
         os.environ.pop(key, None)
 
 
+#: A panel's title, as a fraction of its height (see :data:`~morph.render.framing.TITLE_BAND`).
+TITLE_HEIGHT = 1 / 14
+
+
 class Scene:
     """A pyvista plotter with one mesh per panel, a fixed camera, updated frame by frame."""
 
@@ -80,6 +84,7 @@ class Scene:
         self.normals = VertexNormals(faces, n_vertices) if self.smooth else None
         self.meshes = []
         position = camera.resolve(bounds, aspect=(w / panels) / h)
+        label_size = self._label_size(style.labels[:panels], w / panels, h)
         for i in range(panels):
             self.plotter.subplot(0, i)
             if self.points_only:
@@ -94,7 +99,7 @@ class Scene:
             if style.floor and not self.points_only:
                 self._add_floor(bounds, camera.up)
             if i < len(style.labels):
-                self._add_label(style.labels[i], w / panels, h, style.background)
+                self._add_label(style.labels[i], w / panels, h, style.background, label_size)
             self.plotter.camera_position = position
             # Near/far planes from the union bounds, once: VTK would otherwise keep the range it
             # computed for the empty mesh and clip the frames.
@@ -121,26 +126,41 @@ class Scene:
         plane = pv.Plane(center=centre, direction=up, i_size=2 * extent, j_size=2 * extent)
         self.plotter.add_mesh(plane, color="#d9d9d9", ambient=0.3, reset_camera=False)
 
-    def _add_label(self, text: str, width: float, height: float, background: str) -> None:
-        """A title at the top of the panel: the largest font (up to a 24th of the panel's
-        height, at least 6 points) whose measured width fits the panel with margins; black on
-        a light background, white on a dark one."""
-        from vtkmodules.vtkRenderingCore import vtkTextRenderer
+    #: Titles are this fraction of the panel's height (17 points at 240 pixels), unless a
+    #: title would not fit its panel's width.
+    LABEL_HEIGHT = TITLE_HEIGHT
 
-        actor = self.plotter.add_text(text, position=(width / 2, height), font_size=6,
+    def _label_size(self, labels: Sequence[str], width: float, height: float) -> int:
+        """One font size for every panel's title: the largest, up to LABEL_HEIGHT of the
+        panel's height (6..48 points), at which each title's measured width fits its panel
+        with margins; the same in every panel, so that two panels never differ."""
+        from vtkmodules.vtkRenderingCore import vtkTextProperty, vtkTextRenderer
+
+        size = int(max(6, min(48, round(height * self.LABEL_HEIGHT))))
+        if not labels:
+            return size
+        measure, box, prop = vtkTextRenderer(), [0, 0, 0, 0], vtkTextProperty()
+        dpi = self.plotter.ren_win.GetDPI()
+        while size > 6:
+            prop.SetFontSize(size)
+            widths = []
+            for text in labels:
+                measure.GetBoundingBox(prop, text, box, dpi)
+                widths.append(box[1] - box[0])
+            if max(widths) <= 0.94 * width:
+                break
+            size -= 1
+        return size
+
+    def _add_label(self, text: str, width: float, height: float, background: str,
+                   size: int) -> None:
+        """A title at the top of the panel, at font ``size`` (:meth:`_label_size`); black on
+        a light background, white on a dark one."""
+        actor = self.plotter.add_text(text, position=(width / 2, height), font_size=size,
                                       color=label_color(background))
         prop = actor.GetTextProperty()
         prop.SetJustificationToCentered()
         prop.SetVerticalJustificationToTop()
-        measure, box = vtkTextRenderer(), [0, 0, 0, 0]
-        dpi = self.plotter.ren_win.GetDPI()
-        size = int(max(6, min(48, height / 24)))
-        while size > 6:
-            prop.SetFontSize(size)
-            measure.GetBoundingBox(prop, text, box, dpi)
-            if box[1] - box[0] <= 0.94 * width:
-                break
-            size -= 1
         prop.SetFontSize(size)
         actor.SetPosition(width / 2, height - max(2.0, 0.3 * size))
 

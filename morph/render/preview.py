@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import MorphError
 from ..morphs.base import KeyframeMorph
-from .framing import Camera, fit_view
+from .framing import TITLE_BAND, Camera, fit_view
 from .plotter import Scene
 from .scene import morph_label
 from .style import RenderStyle
@@ -135,7 +135,7 @@ class Preview:
         used = np.unique(self.morphs[0].faces)
         w, h = style.size
         camera, bounds = fit_view((x for m in self.morphs for x in m.iter_frames(self.times)),
-                                  camera or Camera(), w / len(self.morphs) / h, used)
+                                  camera or Camera(), w / len(self.morphs) / h, used, TITLE_BAND)
         self.scene = Scene(self.morphs[0].faces, self.morphs[0].n_vertices, len(self.morphs),
                            bounds, camera, style, off_screen=off_screen)
         self.off_screen = off_screen

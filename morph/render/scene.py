@@ -25,7 +25,7 @@ from ..morphs.blend import BLENDS
 from ..morphs.landmark import LandmarkMorph
 from ..morphs.mesh_morph import MeshMorph
 from ..output import AtomicFile
-from .framing import UP_AXES, Camera, fit_view, support_values
+from .framing import TITLE_BAND, UP_AXES, Camera, fit_view, support_values
 from .parallel import SceneSpec, available_cores, render_parallel
 from .plotter import Scene, label_color
 from .style import RenderStyle
@@ -321,14 +321,16 @@ def render_morph(
         w, h = style.size
         aspect = w / len(morphs) / h
         camera = camera or Camera()
+        top = TITLE_BAND if style.labels or compare is not None else 0.0
         if len(ts) * len(morphs) * morph.n_vertices * 24 <= FRAME_CACHE_BYTES:
             # Evaluated once: the framing pass and the render share the frames.
             cached = [m.frames(ts) for m in morphs]
-            camera, bounds = fit_view(cached, camera, aspect, used)
+            camera, bounds = fit_view(cached, camera, aspect, used, top)
             frames = zip(*cached, strict=True)
         else:  # too many to keep: two passes, memory independent of the number of frames
             camera, bounds = fit_view(
-                (x for m in morphs for x in m.iter_frames(ts, chunk=32)), camera, aspect, used)
+                (x for m in morphs for x in m.iter_frames(ts, chunk=32)), camera, aspect, used,
+                top)
             frames = zip(*(m.iter_frames(ts, chunk=16) for m in morphs), strict=True)
         if compare is not None and not style.labels:
             style = dataclasses.replace(style, labels=(morph_label(morph), morph_label(compare)))
@@ -397,7 +399,8 @@ def render_landmarks(
             style = dataclasses.replace(style, labels=tuple(map(_landmark_label, morphs)))
         links = np.empty((0, 2), np.int64) if links is None else np.asarray(links, np.int64)
         w, h = style.size
-        camera, bounds = fit_view(stacks, camera, w / len(morphs) / h)
+        camera, bounds = fit_view(stacks, camera, w / len(morphs) / h,
+                                  top=TITLE_BAND if style.labels else 0.0)
         return render_frames(zip(*stacks, strict=True), links, writer, n_frames=n_frames,
                              bounds=bounds, fps=fps, camera=camera, style=style,
                              quiet=quiet, jobs=jobs, scheduler=scheduler,
