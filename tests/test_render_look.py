@@ -345,3 +345,19 @@ def test_titles_are_12px_the_same_in_every_panel_and_above_the_subject(tmp_path)
             subject = np.abs(panel - [0xd8, 0xa4, 0x7f]).sum(axis=-1) < 60
             assert not subject[:band].any()
         assert heights[0] == heights[1] >= 12
+
+
+def test_demo_never_clips_the_subject(tmp_path):
+    """Every frame of the demo (both panels) leaves the subject inside the picture: no
+    non-background pixel on a panel's border (it used a 1.1 zoom, which cut an arm off)."""
+    from morph.cli import main
+
+    out = tmp_path / "demo"
+    assert main(["demo", "-o", str(out), "--frames", "100", "--size", "320x160",
+                 "--quiet"]) == 0
+    frames = sorted(out.glob("*.png"))
+    assert len(frames) == 100
+    for png in frames:
+        bg = (iio.imread(png)[..., :3] == 255).all(axis=-1)
+        for panel in (bg[:, :160], bg[:, 160:]):
+            assert panel[0].all() and panel[-1].all() and panel[:, 0].all() and panel[:, -1].all()

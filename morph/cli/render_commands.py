@@ -230,5 +230,5 @@ def cmd_demo(args) -> int:
     ns = parser.parse_args([*map(str, keyframes), "-o", str(out), "--closed", "--fps", "20",
                             "--frames", str(args.frames), "--size", "x".join(map(str, args.size)),
                             "--compare", "linear", "--azimuth", "30", "--elevation", "35",
-                            "--zoom", "1.1", *(["--quiet"] if args.quiet else [])])
+                            *(["--quiet"] if args.quiet else [])])
     return _animate(ns, keyframes)
