@@ -361,3 +361,13 @@ def test_demo_never_clips_the_subject(tmp_path):
         bg = (iio.imread(png)[..., :3] == 255).all(axis=-1)
         for panel in (bg[:, :160], bg[:, 160:]):
             assert panel[0].all() and panel[-1].all() and panel[:, 0].all() and panel[:, -1].all()
+
+
+def test_progress_line_shows_the_time_left_and_taken():
+    from morph.render.scene import progress_line
+
+    assert progress_line("rendering", 1, 10, 3.0).endswith("1/10")  # too early to tell
+    assert progress_line("rendering", 4, 10, 8.0).endswith("4/10  ETA 0:12")
+    assert progress_line("rendering", 10, 10, 75.4).endswith("10/10  in 1:15")
+    assert progress_line("x", 1, 1000, 0.0) == "x [" + "." * 30 + "] 1/1000"
+    assert progress_line("x", 2, 2000, 7200.0).endswith("ETA 1998:00:00")  # hours

@@ -41,21 +41,47 @@ FRAME_CACHE_BYTES = 256 * 2**20
 
 
 # -- progress -----------------------------------------------------------------------------------
+def progress_line(label: str, done: int, total: int, elapsed: float, width: int = 30) -> str:
+    """The progress bar's text: the bar, the count, and the time left (from the mean time a
+    frame has taken so far, once two frames are done) or, when done, the time it took.
+
+    >>> progress_line("rendering", 5, 20, 10.0, width=10)
+    'rendering [##........] 5/20  ETA 0:30'
+    """
+    filled = int(width * done / max(total, 1))
+    text = f"{label} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}"
+    if done >= total:
+        return text + f"  in {_clock(elapsed)}"
+    if done >= 2:
+        return text + f"  ETA {_clock(elapsed / done * (total - done))}"
+    return text
+
+
+def _clock(seconds: float) -> str:
+    """m:ss, or h:mm:ss from an hour."""
+    s = int(round(seconds))
+    h, m = divmod(s // 60, 60)
+    return f"{h}:{m:02d}:{s % 60:02d}" if h else f"{m}:{s % 60:02d}"
+
+
 class _Progress:
     """A one-line progress bar on stderr, only when stderr is a terminal and not quiet."""
 
     def __init__(self, total: int, quiet: bool = False, label: str = "rendering"):
+        import time
+
         self.total, self.label = total, label
         self.active = not quiet and sys.stderr.isatty()
         self.done = 0
+        self.clock = time.monotonic
+        self.start = self.clock()
 
     def step(self) -> None:
         self.done += 1
         if self.active:
-            width = 30
-            filled = int(width * self.done / max(self.total, 1))
-            sys.stderr.write(f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] "
-                             f"{self.done}/{self.total}")
+            line = progress_line(self.label, self.done, self.total, self.clock() - self.start)
+            # Padded: a shorter line (the ETA shrinking) must not leave old characters behind.
+            sys.stderr.write(f"\r{line:<72}")
             if self.done == self.total:
                 sys.stderr.write("\n")
             sys.stderr.flush()
