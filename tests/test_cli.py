@@ -377,3 +377,34 @@ def test_modes_says_when_fewer_modes_exist_than_asked(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "--modes 5: 4 shapes carry 3 modes of variation; showing 3" in err
     assert len([line for line in err.splitlines() if "warning" in line]) == 1
+
+
+def test_still_renders_one_frame_at_a_time(tmp_path, capsys):
+    """`morph still` writes the frame at --at (default half-way) as a PNG of --size, equal to
+    the library's render of that frame; times outside the keyframes and other suffixes are
+    one-line errors with nothing written; a symlinked output is replaced, not followed."""
+    from morph import MeshMorph
+    from morph.render import Camera, RenderStyle, render_still
+
+    out = tmp_path / "still.png"
+    assert run(["still", *TUBE, "-t", "0.75", "-o", out, "--size", "160x120"]) == 0
+    img = iio.imread(out)
+    assert img.shape[:2] == (120, 160)
+    m = MeshMorph.from_files(TUBE)
+    expected = render_still(m.frame(0.75), m.faces, style=RenderStyle(size=(160, 120)),
+                            camera=Camera())
+    assert np.abs(img[..., :3].astype(int) - expected).max() <= 1
+    assert "t = 0.75" in capsys.readouterr().out
+    for bad, message in ((["-t", "99"], "outside the keyframe times"),
+                         (["-o", tmp_path / "x.gif"], "written as .png")):
+        args = ["still", *TUBE, "-o", tmp_path / "y.png", *bad]
+        assert run(args) == 2
+        err = capsys.readouterr().err.strip()
+        assert message in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "y.png").exists() and not (tmp_path / "x.gif").exists()
+    target = tmp_path / "elsewhere.png"
+    target.write_bytes(b"keep me")
+    link = tmp_path / "link.png"
+    link.symlink_to(target)
+    assert run(["still", *TUBE, "-o", link, "--size", "64x48"]) == 0
+    assert target.read_bytes() == b"keep me" and not link.is_symlink()

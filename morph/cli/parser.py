@@ -32,7 +32,7 @@ from .options import (
     parse_size,
     positive_parser,
 )
-from .render_commands import cmd_animate, cmd_demo, cmd_modes, cmd_view
+from .render_commands import cmd_animate, cmd_demo, cmd_modes, cmd_still, cmd_view
 
 EXAMPLES = {
     "animate": """examples:
@@ -49,6 +49,9 @@ EXAMPLES = {
     "view": """examples:
   morph view meshes/starfish/*.ply --compare linear --closed
   morph view meshes/limb/*.ply --space deformation --compare kendall""",
+    "still": """examples:
+  morph still meshes/limb/limb-*.ply --space deformation -t 1.5 -o limb.png
+  morph still meshes/tube/*.ply -o tube.png --size 800x600 --azimuth 60""",
     "test": """examples:
   morph test gorf.tps gorm.tps --by-file
   morph test skulls.tps --groups sexes.csv --permutations 9999""",
@@ -156,6 +159,17 @@ def build_parser() -> argparse.ArgumentParser:
     add_shape_keys_option(g)
     add_look_options(p)
     add_parallel_options(p)
+
+    p = add("still", cmd_still, "one frame of the morph, at a given time, as a PNG")
+    p.add_argument("keyframes", nargs="+", type=Path, metavar="KEYFRAME",
+                   help="keyframe meshes sharing connectivity, or one glTF with shape keys")
+    p.add_argument("-o", "--output", required=True, type=Path, metavar="OUT.png")
+    p.add_argument("-t", "--at", type=number_parser(float), metavar="T",
+                   help="the time (in keyframe times; default: half-way)")
+    p.add_argument("--size", type=parse_size, default=(640, 480), metavar="WxH",
+                   help="picture size (default 640x480)")
+    add_morph_options(p)
+    add_look_options(p)
 
     p = add("view", cmd_view, "open an interactive preview: a time slider, play/pause "
                               "(space), frame steps (left/right arrows)")

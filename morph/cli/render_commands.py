@@ -232,3 +232,27 @@ def cmd_demo(args) -> int:
                             "--compare", "linear", "--azimuth", "30", "--elevation", "35",
                             *(["--quiet"] if args.quiet else [])])
     return _animate(ns, keyframes)
+
+
+def cmd_still(args) -> int:
+    """One frame of the morph at time ``--at`` as a PNG."""
+    from ..output import AtomicFile
+    from ..render import render_still
+
+    if args.output.suffix.lower() != ".png":
+        raise MorphError(f"{args.output}: a still is written as .png")
+    if names_landmark_files(args.keyframes):
+        raise MorphError("still: renders meshes; for landmark files use morph plot or "
+                         "morph animate")
+    AtomicFile(args.output, inputs=args.keyframes).discard()  # checked before any work
+    morph = build_morph(args)
+    lo, hi = float(morph.times[0]), float(morph.times[-1])
+    t = (lo + hi) / 2 if args.at is None else args.at
+    if not lo <= t <= hi:
+        raise MorphError(f"--at {t:g}: outside the keyframe times {lo:g}..{hi:g}")
+    camera, style = camera_and_style(args)
+    render_still(morph.frame(t), morph.faces, args.output, camera=camera, style=style,
+                 inputs=args.keyframes)
+    print(f"wrote {args.output} (t = {t:g} of {lo:g}..{hi:g}, {style.size[0]}x"
+          f"{style.size[1]})")
+    return 0

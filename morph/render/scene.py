@@ -466,6 +466,7 @@ def render_still(
     bounds: np.ndarray | None = None,
     camera: Camera | None = None,
     style: RenderStyle | None = None,
+    inputs: Iterable = (),
 ) -> np.ndarray:
     """Render one mesh; return the RGB image and, if ``out`` is given, write it as PNG.
 
@@ -477,6 +478,8 @@ def render_still(
     bounds : ndarray, shape (2, 3), optional
     camera : Camera, optional
     style : RenderStyle, optional
+    inputs : iterable of paths, optional
+        Files ``out`` must never replace (the keyframes).
 
     Returns
     -------
@@ -497,6 +500,6 @@ def render_still(
     if out is not None:
         from PIL import Image
 
-        with AtomicFile(out) as tmp:
+        with AtomicFile(out, inputs=inputs) as tmp:
             Image.fromarray(np.ascontiguousarray(img)).save(tmp, format="PNG")
     return img
