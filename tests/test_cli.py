@@ -408,3 +408,26 @@ def test_still_renders_one_frame_at_a_time(tmp_path, capsys):
     link.symlink_to(target)
     assert run(["still", *TUBE, "-o", link, "--size", "64x48"]) == 0
     assert target.read_bytes() == b"keep me" and not link.is_symlink()
+
+
+def test_bundled_sets_by_name_from_any_folder(tmp_path, capsys, monkeypatch):
+    """`morph examples` lists the bundled sets; their names stand for their files from any
+    folder; a real file or folder of that name wins."""
+    from morph import example_keyframes
+
+    monkeypatch.chdir(tmp_path)
+    assert run(["examples"]) == 0
+    listing = capsys.readouterr().out
+    assert all(name in listing for name in ("tube", "starfish", "limb", "fish"))
+    assert run(["info", "tube"]) == 0
+    assert "4 keyframes" in capsys.readouterr().out
+    assert run(["animate", "starfish", "-o", "s.gif", "--frames", "3", *SMALL]) == 0
+    assert (tmp_path / "s.gif").is_file()
+    assert run(["info", "fish"]) == 0
+    capsys.readouterr()
+    own = tmp_path / "tube"
+    own.mkdir()
+    for p in example_keyframes("tube")[:2]:
+        (own / p.name).write_bytes(p.read_bytes())
+    assert run(["info", "tube"]) == 0
+    assert "2 keyframes" in capsys.readouterr().out

@@ -308,3 +308,20 @@ def cmd_figures(args) -> int:
     for path in write_figures(args.output, force=args.force):
         print(f"wrote {path}")
     return 0
+
+
+def cmd_examples(args) -> int:
+    """The bundled example sets, where they are, and a command for each."""
+    from ..io.examples import EXAMPLE_SETS, LANDMARK_SETS, example_keyframes, example_landmarks
+
+    print("Bundled examples (name them in place of files, from any folder):")
+    for name in EXAMPLE_SETS:
+        paths = example_keyframes(name)
+        print(f"  {name:<9} {plural(len(paths), 'keyframe')} (PLY meshes) in {paths[0].parent}")
+    for name in LANDMARK_SETS:
+        tps, links = example_landmarks(name)
+        print(f"  {name:<9} landmark specimens: {tps} (links: {links})")
+    print("\nFor example:\n  morph animate tube -o tube.gif\n"
+          "  morph animate limb --space deformation --compare kendall -o limb.gif\n"
+          "  morph info starfish\n  morph plot pca fish -o fish-pca.png")
+    return 0

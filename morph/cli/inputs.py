@@ -61,16 +61,31 @@ def build_compare(args, morph):
 
 def expand_folders(args) -> None:
     """Keyframes given as a folder: its mesh files (else its landmark files) in natural order
-    of their names (frame-2 before frame-10), in place of the folder."""
+    of their names (frame-2 before frame-10), in place of the folder; and the name of a
+    bundled example set (``tube``, ``fish``; ``morph examples`` lists them) where no such file
+    or folder exists: its files, wherever morph is installed."""
+    from ..io.examples import EXAMPLE_SETS, LANDMARK_SETS, example_keyframes, example_landmarks
     from ..io.landmarks import LANDMARK_SUFFIXES
     from ..io.meshes import MESH_SUFFIXES, keyframe_files
 
+    def example(p) -> list | None:
+        text = str(p)
+        if Path(p).exists() or text not in EXAMPLE_SETS + LANDMARK_SETS:
+            return None
+        if text in EXAMPLE_SETS:
+            return example_keyframes(text)
+        return [example_landmarks(text)[0]]
+
     for name in ("keyframes", "shapes"):
         paths = getattr(args, name, None)
-        if not paths or not any(Path(p).is_dir() for p in paths):
+        if not paths or not any(Path(p).is_dir() or example(p) for p in paths):
             continue
         out = []
         for p in paths:
+            named = example(p)
+            if named is not None:
+                out += named
+                continue
             if not Path(p).is_dir():
                 out.append(p)
                 continue

@@ -12,7 +12,14 @@ from ..morphs.base import MAX_FRAMES
 from ..morphs.blend import BLENDS
 from ..morphs.mesh_morph import SPACES
 from ..render import PLOT_KINDS
-from .analysis_commands import cmd_figures, cmd_info, cmd_plot, cmd_procrustes, cmd_test
+from .analysis_commands import (
+    cmd_examples,
+    cmd_figures,
+    cmd_info,
+    cmd_plot,
+    cmd_procrustes,
+    cmd_test,
+)
 from .export_command import cmd_export
 from .options import (
     Formatter,
@@ -49,6 +56,9 @@ EXAMPLES = {
     "view": """examples:
   morph view meshes/starfish/*.ply --compare linear --closed
   morph view meshes/limb/*.ply --space deformation --compare kendall""",
+    "examples": """examples:
+  morph examples
+  morph animate tube -o tube.gif""",
     "still": """examples:
   morph still meshes/limb/limb-*.ply --space deformation -t 1.5 -o limb.png
   morph still meshes/tube/*.ply -o tube.png --size 800x600 --azimuth 60""",
@@ -159,6 +169,9 @@ def build_parser() -> argparse.ArgumentParser:
     add_shape_keys_option(g)
     add_look_options(p)
     add_parallel_options(p)
+
+    add("examples", cmd_examples, "list the bundled example sets (usable by name in place of "
+                                  "files)")
 
     p = add("still", cmd_still, "one frame of the morph, at a given time, as a PNG")
     p.add_argument("keyframes", nargs="+", type=Path, metavar="KEYFRAME",
