@@ -26,16 +26,18 @@ DATASETS = ("gorf.dat", "gorm.dat", "panf.dat", "panm.dat", "pongof.dat", "pongo
             "digit3.dat", "qcet2.dat", "qlet2.dat", "qset2.dat", "schizophrenia.dat",
             "macf.dat", "macm.dat", "dna.dat", "protein", "gels", "nsa", "sooty",
             "apes$x", "brains$x", "macaques$x", "mice$x", "rats$x", "sand$x",
-            "schizophrenia$x", "steroids$x", "cortical$x")
+            "schizophrenia$x", "steroids$x", "cortical$x", "sooty.dat")
 #: Datasets R only writes out and measures distances on (its procGPA of cortical's 500
-#: landmarks alone takes 30 s): they are read back and compared, not Procrustes-analysed.
-READ_ONLY = ("cortical$x",)
+#: landmarks alone takes 30 s; sooty.dat has two specimens): read back and compared, not
+#: Procrustes-analysed.
+READ_ONLY = ("cortical$x", "sooty.dat")  # sooty.dat: two specimens, nothing to analyse
 ANALYSED = tuple(d for d in DATASETS if d not in READ_ONLY)
 
 
 def _name(dataset: str) -> str:
-    """The files' base name of a dataset: ``gorf.dat`` -> ``gorf``, ``apes$x`` -> ``apes_x``."""
-    return dataset.removesuffix(".dat").replace("$", "_")
+    """The files' base name of a dataset: ``gorf.dat`` -> ``gorf_dat``, ``apes$x`` -> ``apes_x``
+    (sooty and sooty.dat are two datasets)."""
+    return dataset.replace(".", "_").replace("$", "_")
 
 
 # Not here: shells (no configurations), humanmove (a 4-D array of movements).
@@ -52,7 +54,7 @@ for (nm in sets) {
   if (length(parts) == 2) x <- x[[parts[2]]]
   x <- array(as.numeric(x), dim(x))
   k <- dim(x)[1]; m <- dim(x)[2]; n <- dim(x)[3]
-  id <- gsub("$", "_", sub("\\.dat$", "", nm), fixed = TRUE)
+  id <- gsub("[.$]", "_", nm)
   base <- file.path(out, id)
   con <- file(paste0(base, ".tps"), "w")
   for (i in 1:n) {
@@ -219,7 +221,7 @@ def test_mean_shape_test_matches_testmeanshapes(r_results, tmp_path, pair):
                          timeout=600)
     assert run.returncode == 0, run.stderr[-2000:]
     r = np.array(run.stdout.split()[-15:], dtype=float)
-    a, b = (load_landmarks(r_results / f"{p.removesuffix('.dat')}.tps").coords for p in pair)
+    a, b = (load_landmarks(r_results / f"{_name(p)}.tps").coords for p in pair)
     t = mean_shape_test(a, b, permutations=200, seed=1)
     np.testing.assert_allclose([t.H, t.G, t.J], r[[9, 11, 13]], rtol=1e-9)
     np.testing.assert_allclose([t.H_table_pvalue, t.G_table_pvalue], r[[10, 12]],
