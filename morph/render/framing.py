@@ -25,7 +25,8 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["Camera", "UP_AXES", "fit_view", "TITLE_BAND", "view_axes", "support_values", "MARGIN"]
+__all__ = ["Camera", "UP_AXES", "fit_view", "TITLE_BAND", "TITLE_HEIGHT", "view_axes",
+           "support_values", "MARGIN"]
 
 UP_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 
@@ -161,9 +162,12 @@ def support_values(frames: Iterable[np.ndarray], directions: np.ndarray,
     return support
 
 
-#: The fraction of a panel's height kept free at the top for its title (a 14th of the height
-#: for the text, half as much again for its margins).
-TITLE_BAND = 1.5 / 14
+#: A panel's title, as a fraction of its height (17 points at 240 pixels, unless a title
+#: would not fit its panel's width).
+TITLE_HEIGHT = 1 / 14
+#: The fraction of a panel's height kept free at the top for its title: the text and half as
+#: much again for its margins.
+TITLE_BAND = 1.5 * TITLE_HEIGHT
 
 
 def fit_view(frames: Iterable[np.ndarray], camera: Camera, aspect: float,

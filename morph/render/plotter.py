@@ -12,7 +12,7 @@ import numpy as np
 
 from ..geometry.normals import VertexNormals
 from .antialias import smooth_edges
-from .framing import UP_AXES
+from .framing import TITLE_HEIGHT, UP_AXES
 
 if TYPE_CHECKING:
     from .framing import Camera
@@ -55,10 +55,6 @@ def _window_kind(off_screen: bool):
         yield
     finally:
         os.environ.pop(key, None)
-
-
-#: A panel's title, as a fraction of its height (see :data:`~morph.render.framing.TITLE_BAND`).
-TITLE_HEIGHT = 1 / 14
 
 
 class Scene:
@@ -126,17 +122,13 @@ class Scene:
         plane = pv.Plane(center=centre, direction=up, i_size=2 * extent, j_size=2 * extent)
         self.plotter.add_mesh(plane, color="#d9d9d9", ambient=0.3, reset_camera=False)
 
-    #: Titles are this fraction of the panel's height (17 points at 240 pixels), unless a
-    #: title would not fit its panel's width.
-    LABEL_HEIGHT = TITLE_HEIGHT
-
     def _label_size(self, labels: Sequence[str], width: float, height: float) -> int:
-        """One font size for every panel's title: the largest, up to LABEL_HEIGHT of the
+        """One font size for every panel's title: the largest, up to TITLE_HEIGHT of the
         panel's height (6..48 points), at which each title's measured width fits its panel
         with margins; the same in every panel, so that two panels never differ."""
         from vtkmodules.vtkRenderingCore import vtkTextProperty, vtkTextRenderer
 
-        size = int(max(6, min(48, round(height * self.LABEL_HEIGHT))))
+        size = int(max(6, min(48, round(height * TITLE_HEIGHT))))
         if not labels:
             return size
         measure, box, prop = vtkTextRenderer(), [0, 0, 0, 0], vtkTextProperty()
