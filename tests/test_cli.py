@@ -142,11 +142,11 @@ def test_interrupt_leaves_no_partial_output(tmp_path, monkeypatch, capsys):
     calls = {"n": 0}
     original = scene.Scene.render
 
-    def interrupted(self, points):
+    def interrupted(self, points, *rest):
         calls["n"] += 1
         if calls["n"] == 3:
             raise KeyboardInterrupt
-        return original(self, points)
+        return original(self, points, *rest)
 
     monkeypatch.setattr(scene.Scene, "render", interrupted)
     for name in ("a.gif", "a.mp4", "frames"):

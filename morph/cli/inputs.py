@@ -180,9 +180,32 @@ def camera_and_style(args, labels: tuple[str, ...] = ()):
                     position=args.camera_position)
     style = RenderStyle(size=args.size, background=args.background, color=args.color,
                         smooth=not args.flat, edges=args.edges, labels=labels,
-                        floor=args.floor,
-                        show_time=args.show_time)
+                        floor=args.floor, show_time=args.show_time,
+                        transparent=args.transparent)
     return camera, style
+
+
+def picture_options(args) -> dict:
+    """``framing``, ``color_by`` and ``cmap`` for render_morph / render_landmarks, checked
+    against the output and the comparison before any work."""
+    from ..render import output_kind
+    from ..render.color_fields import check_cmap
+
+    if args.transparent and output_kind(args.output) != "png":
+        raise MorphError(f"--transparent: {args.output} is not PNG output; GIF and MP4 have no "
+                         "transparency (write a folder of PNGs)")
+    if args.cmap is not None:
+        if args.color_by is None:
+            raise MorphError("--cmap: colours by a value; give --color-by too")
+        try:
+            check_cmap(args.cmap)
+        except MorphError as exc:
+            raise MorphError(f"--cmap: {str(exc).removeprefix('`cmap`: ')}") from None
+    if args.color_by == "distance" and not args.compare:
+        raise MorphError("--color-by distance: the distance is to the other panel's morph; "
+                         "give --compare")
+    return {"framing": "steady" if args.camera_position else args.camera,
+            "color_by": args.color_by, "cmap": args.cmap}
 
 
 def worker_count(args) -> int:

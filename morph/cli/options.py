@@ -14,12 +14,15 @@ from ..morphs.blend import BLENDS
 from ..morphs.factory import ALL_METHODS
 from ..morphs.mesh_morph import POSES, SPACES
 from ..render import UP_AXES, Camera, RenderStyle
+from ..render.color_fields import COLOR_FIELDS
+from ..render.framing import FRAMINGS
 
 #: What the shared plumbing (cli.inputs) reads from every command's arguments, for the commands
 #: that have no such option (filled in after parsing: every namespace then has them).
 COMMAND_DEFAULTS = {"shape_keys": None, "space": "kendall", "tension": None, "closed": False,
                     "floor": False, "show_time": False, "weights_given": False,
-                    "negative_missing": False, "curves": "keep", "landmark_dim": None}
+                    "negative_missing": False, "curves": "keep", "landmark_dim": None,
+                    "color_by": None, "cmap": None, "camera": "steady", "transparent": False}
 
 #: Exit codes: bad input, and Ctrl-C.
 EXIT_USAGE = 2
@@ -233,7 +236,34 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--compare", choices=BLENDS + SPACES,
                    help="render side by side: a vertex blend, or the morph in another space")
     add_look_options(p)
+    add_picture_options(p)
     add_parallel_options(p)
+
+
+def add_picture_options(p: argparse.ArgumentParser) -> None:
+    """What an animation's pictures show: colours by value, the camera, transparency."""
+    v = p.add_argument_group("colours and camera")
+    v.add_argument("--color-by", choices=COLOR_FIELDS,
+                   help="colour by a per-vertex value on one scale for the whole animation "
+                        "and both panels, with a colour bar: strain (largest relative change "
+                        "of the edges around a vertex against the keyframes' own lengths "
+                        "blended in time, %%), speed (%% of the diagonal per second) or "
+                        "distance (to the other panel's morph, %% of the diagonal; needs "
+                        "--compare)")
+    v.add_argument("--cmap", metavar="NAME",
+                   help="matplotlib colour map for --color-by (default: coolwarm for strain, "
+                        "viridis otherwise)")
+    v.add_argument("--camera", default=FRAMINGS[0], choices=FRAMINGS,
+                   help="follow: fitted to each frame and smoothed (the subject fills the "
+                        "picture); steady: one camera fitted to every frame (the motion "
+                        "shows against a still view)")
+    add_transparent_option(v)
+
+
+def add_transparent_option(g) -> None:
+    g.add_argument("--transparent", action="store_true",
+                   help="transparent background (PNG output only: a still or a folder of "
+                        "PNGs)")
 
 
 def add_parallel_options(p: argparse.ArgumentParser) -> None:

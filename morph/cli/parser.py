@@ -33,6 +33,7 @@ from .options import (
     add_parallel_options,
     add_render_options,
     add_shape_keys_option,
+    add_transparent_option,
     add_weights_option,
     number_parser,
     parse_pair,
@@ -183,6 +184,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="picture size (default 640x480)")
     add_morph_options(p)
     add_look_options(p)
+    add_transparent_option(p.add_argument_group("picture"))
 
     p = add("view", cmd_view, "open an interactive preview: a time slider, play/pause "
                               "(space), frame steps (left/right arrows)")

@@ -21,6 +21,7 @@ from .inputs import (
     landmark_camera,
     names_landmark_files,
     output_size,
+    picture_options,
     plural,
     reader_options,
     worker_count,
@@ -34,6 +35,7 @@ def _animate(args, keyframes=None) -> int:
     keyframes = keyframes or args.keyframes
     n_frames = frame_count(args, len(keyframes) if len(keyframes) > 1 else keyframe_count(args))
     camera, style = camera_and_style(args)
+    look = picture_options(args)
     # The output is checked (and its temporary file made) before anything expensive is built.
     writer = open_writer(args.output, args.fps, inputs=keyframes, force=args.force,
                          colors=args.colors, crf=args.crf)
@@ -44,7 +46,7 @@ def _animate(args, keyframes=None) -> int:
             compare = build_compare(args, morph)
         info = render_morph(morph, writer, n_frames=n_frames, fps=args.fps,
                             compare=compare, camera=camera, style=style, quiet=args.quiet,
-                            jobs=worker_count(args), scheduler=args.scheduler)
+                            jobs=worker_count(args), scheduler=args.scheduler, **look)
     except BaseException:
         writer.discard()
         raise
@@ -73,6 +75,7 @@ def _animate_landmarks(args) -> int:
                          "Kendall shape space")
     if args.shape_keys is not None:
         raise MorphError("--shape-keys: needs a single glTF keyframe file (.glb, .gltf)")
+    look = picture_options(args)
     configs, _ = landmark_shapes(args.keyframes, **reader_options(args))
     n_frames = frame_count(args, len(configs))
     inputs = [*args.keyframes, *([args.links] if args.links else [])]
@@ -91,7 +94,7 @@ def _animate_landmarks(args) -> int:
         info = render_landmarks(morph, writer, links=links, n_frames=n_frames, fps=args.fps,
                                 compare=compare, camera=landmark_camera(args, morph.dim),
                                 style=style, quiet=args.quiet, jobs=worker_count(args),
-                                scheduler=args.scheduler)
+                                scheduler=args.scheduler, **look)
     except BaseException:
         writer.discard()
         raise

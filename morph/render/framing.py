@@ -9,10 +9,11 @@ picture, with a margin, when
 f = 1 - 2 · MARGIN, c the focal point and D the eye's distance. Each condition is linear in p,
 so over all points of all frames it needs only the support values s(w) = max_p p·w along eight
 directions w (± r, ± u, and d ± r / (f tan h_h), d ± u / (f tan h_v)): one (N × 3) @ (3 × 14)
-product per frame, with the box bounds in the same pass. The focal point is the centre of the
-points' extent across the screen; the eye is at the smallest D that keeps every point in:
-D = max_w (s(w) - c·w). The silhouette of the whole morph then spans the picture's limiting
-dimension, less the margins, and nothing is ever clipped; ``zoom`` scales D from that fit.
+product per frame, with the box bounds in the same pass. The eye is at the smallest D that
+keeps every point in, D = max_w (s(w) - c·w), and the focal point c is the one that makes
+that D smallest (each pair of opposite conditions balanced, see ``_centre_and_distance``).
+The silhouette of the whole morph then spans the picture's limiting dimension, less the
+margins, and nothing is ever clipped; ``zoom`` scales D from that fit.
 """
 
 from __future__ import annotations
@@ -25,8 +26,12 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["Camera", "UP_AXES", "fit_view", "TITLE_BAND", "TITLE_HEIGHT", "view_axes",
-           "support_values", "MARGIN"]
+__all__ = ["Camera", "UP_AXES", "fit_view", "follow_views", "view_directions",
+           "FOLLOW_SMOOTHING", "TITLE_BAND", "TITLE_HEIGHT", "view_axes", "support_values",
+           "MARGIN", "FRAMINGS", "frame_supports", "fit_support"]
+
+#: How the camera frames an animation: fitted to each frame and smoothed, or to all at once.
+FRAMINGS = ("follow", "steady")
 
 UP_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 
@@ -162,6 +167,24 @@ def support_values(frames: Iterable[np.ndarray], directions: np.ndarray,
     return support
 
 
+def frame_supports(stack: np.ndarray, directions: np.ndarray,
+                   used: np.ndarray | None = None) -> np.ndarray:
+    """max_p p·w over the points of each frame of a stack, for each direction w.
+
+    Parameters
+    ----------
+    stack : ndarray, shape (F, N, 3)
+    directions : ndarray, shape (D, 3)
+    used : ndarray of int, optional
+
+    Returns
+    -------
+    ndarray, shape (F, D)
+    """
+    x = stack if used is None else stack[:, used]
+    return (x @ directions.T).max(axis=1)
+
+
 #: A panel's title, as a fraction of its height (17 points at 240 pixels, unless a title
 #: would not fit its panel's width).
 TITLE_HEIGHT = 1 / 14
@@ -170,8 +193,75 @@ TITLE_HEIGHT = 1 / 14
 TITLE_BAND = 1.5 * TITLE_HEIGHT
 
 
+def view_directions(camera: Camera, aspect: float) -> np.ndarray:
+    """The 16 directions whose support values frame a view (see the module docstring): the
+    box axes ±x, ±y, ±z, then ±r, ±u, ±d, then the four fit directions d ± r / (f tan h_h),
+    d ± u / (f tan h_v).
+
+    Parameters
+    ----------
+    camera : Camera
+    aspect : float
+        Width / height of a panel.
+
+    Returns
+    -------
+    ndarray, shape (16, 3)
+    """
+    d, r, u = view_axes(camera)
+    tan_v = (1 - 2 * MARGIN) * np.tan(np.deg2rad(camera.view_angle) / 2)
+    tan_h = tan_v * aspect
+    fits = np.stack([d + r / tan_h, d - r / tan_h, d + u / tan_v, d - u / tan_v])
+    return np.concatenate([np.eye(3), -np.eye(3), [r, -r, u, -u, d, -d], fits])
+
+
+def _centre_and_distance(support: np.ndarray, axes: np.ndarray,
+                         centre: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The focal point (unless given) and the smallest distance that keeps every point in,
+    for support values (..., 16) along :func:`view_directions`.
+
+    With the focal point c = c0 + b r + a u (c0 the middle of the extent across the screen),
+    the fit conditions along d ± r / (f tan h_h) read A_± ∓ b / (f tan h_h) <= D, A_± their
+    values at c0: the smallest D is (A_+ + A_-) / 2 at b / (f tan h_h) = (A_+ - A_-) / 2, and
+    likewise for u. The distance is the larger of the two; the focal point takes both shifts,
+    so that a subject deep along the view (nearer parts drawn larger) is centred as drawn.
+    """
+    r, u, d = axes[6], axes[8], axes[10]
+    fits = axes[12:]
+    s = support[..., 6:12]
+    if centre is None:
+        c0 = ((s[..., 0:1] - s[..., 1:2]) / 2 * r + (s[..., 2:3] - s[..., 3:4]) / 2 * u
+              + (s[..., 4:5] - s[..., 5:6]) / 2 * d)
+        a = support[..., 12:] - c0 @ fits.T  # (..., 4): +r, -r, +u, -u
+        inv_h, inv_v = float(fits[0] @ r), float(fits[2] @ u)  # 1 / (f tan h)
+        centre = (c0 + ((a[..., 0:1] - a[..., 1:2]) / 2 / inv_h) * r
+                  + ((a[..., 2:3] - a[..., 3:4]) / 2 / inv_v) * u)
+    dist = np.max(support[..., 12:] - centre @ fits.T, axis=-1)
+    # At least a little beyond the nearest point (a flat picture seen face-on has none).
+    extent = np.max(support[..., :3] + support[..., 3:6], axis=-1)
+    dist = np.maximum(dist, s[..., 4] - centre @ d + 1e-9 * np.maximum(extent, 1e-300))
+    return centre, dist
+
+
+def _position(centre: np.ndarray, dist: float, axes: np.ndarray, camera: Camera, top: float,
+              bottom: float) -> tuple:
+    """The pyvista camera position for a fitted centre and distance, after the zoom and the
+    bands kept free at the top (a title) and the bottom (a colour bar)."""
+    u, d = axes[8], axes[10]
+    dist = dist / camera.zoom
+    free = top + bottom
+    if 0 < free < 0.6:
+        dist /= 1 - free
+        # Move the view by half the bands' difference: the frames then sit centred between.
+        half_v = np.deg2rad(camera.view_angle) / 2
+        centre = centre + u * ((top - bottom) / 2) * 2 * dist * np.tan(half_v)
+    eye = centre + d * dist
+    return (tuple(map(float, eye)), tuple(map(float, centre)), tuple(map(float, u)))
+
+
 def fit_view(frames: Iterable[np.ndarray], camera: Camera, aspect: float,
-             used: np.ndarray | None = None, top: float = 0.0) -> tuple[Camera, np.ndarray]:
+             used: np.ndarray | None = None, top: float = 0.0,
+             bottom: float = 0.0) -> tuple[Camera, np.ndarray]:
     """The camera that frames all ``frames`` (see the module docstring), and their bounds.
 
     Parameters
@@ -184,9 +274,10 @@ def fit_view(frames: Iterable[np.ndarray], camera: Camera, aspect: float,
         Width / height of a panel.
     used : ndarray of int, optional
         The vertices drawn (those on a face).
-    top : float, default: 0
-        The fraction of the panel's height to keep free at the top (a title's band): the
-        view is backed off by 1 / (1 - top) and moved so that the frames fill the rest.
+    top, bottom : float, default: 0
+        The fractions of the panel's height to keep free at the top (a title's band) and the
+        bottom (a colour bar): the view is backed off by 1 / (1 - top - bottom) and moved so
+        that the frames fill the rest.
 
     Returns
     -------
@@ -194,26 +285,110 @@ def fit_view(frames: Iterable[np.ndarray], camera: Camera, aspect: float,
         With ``position`` set.
     bounds : ndarray, shape (2, 3)
     """
-    d, r, u = view_axes(camera)
-    half_v = np.deg2rad(camera.view_angle) / 2
-    tan_v = (1 - 2 * MARGIN) * np.tan(half_v)
-    tan_h = (1 - 2 * MARGIN) * np.tan(half_v) * aspect
-    fits = np.stack([d + r / tan_h, d - r / tan_h, d + u / tan_v, d - u / tan_v])
-    axes = np.concatenate([np.eye(3), -np.eye(3), [r, -r, u, -u, d, -d], fits])  # (16, 3)
-    support = support_values(frames, axes, used)
+    axes = view_directions(camera, aspect)
+    return fit_support(support_values(frames, axes, used), camera, aspect, top, bottom)
+
+
+def fit_support(support: np.ndarray, camera: Camera, aspect: float, top: float = 0.0,
+                bottom: float = 0.0) -> tuple[Camera, np.ndarray]:
+    """:func:`fit_view` from the frames' support values along :func:`view_directions`
+    (the union's: the maximum over frames).
+
+    Parameters
+    ----------
+    support : ndarray, shape (16,)
+    camera : Camera
+    aspect : float
+    top, bottom : float, default: 0
+
+    Returns
+    -------
+    camera : Camera
+    bounds : ndarray, shape (2, 3)
+    """
+    axes = view_directions(camera, aspect)
     bounds = np.stack([-support[3:6], support[:3]])
     if camera.position is not None:
         return camera, bounds
-    s_r, s_mr, s_u, s_mu, s_d, s_md = support[6:12]
-    centre = (s_r - s_mr) / 2 * r + (s_u - s_mu) / 2 * u + (s_d - s_md) / 2 * d
-    dist = float(np.max(support[12:] - fits @ centre))
-    # At least a little beyond the nearest point (a flat picture seen face-on has none).
-    dist = max(dist, float(s_d - centre @ d) + 1e-9 * max(np.ptp(bounds), 1e-300))
-    dist /= camera.zoom
-    if 0 < top < 0.5:
-        dist /= 1 - top
-        # Raise the view by half the band: the frames then sit centred below the title.
-        centre = centre + u * (top / 2) * 2 * dist * np.tan(half_v)
-    eye = centre + d * dist
-    position = (tuple(map(float, eye)), tuple(map(float, centre)), tuple(map(float, u)))
+    centre, dist = _centre_and_distance(support, axes)
+    position = _position(centre, float(dist), axes, camera, top, bottom)
     return Camera(position=position, view_angle=camera.view_angle, up=camera.up), bounds
+
+
+#: The follow camera's smoothing: a Hann window of this half-width, as a fraction of the
+#: frames between two keyframes.
+FOLLOW_SMOOTHING = 0.125
+
+
+def follow_views(supports: np.ndarray, camera: Camera, aspect: float, *, radius: int,
+                 closed: bool = False, top: float = 0.0, bottom: float = 0.0) -> list[tuple]:
+    r"""A camera per frame that follows the subject: fitted to each frame, then smoothed.
+
+    ``supports`` are each frame's support values along :func:`view_directions` (all panels'
+    points together: every panel gets the same camera). The focal points c_i of the frames'
+    own fits are smoothed by a Hann window w_j = cos²(π j / (2 (radius + 1))), |j| <= radius
+    (normalised; a closed morph wraps around, an open one repeats its end frames). D_i, the
+    smallest distance that frames frame i from the smoothed focal point, is smoothed by the
+    same window, H(D), and lifted by H(M), M_i = max_{|j| <= radius} max(D - H(D), 0)_{i+j}:
+    every term of H(M)_i is >= the shortfall at i, so the distance H(D) + H(M) is >= D_i and
+    no frame is ever clipped, while the lift is zero wherever the smoothing kept above D. Each
+    smoothed sequence is the samples of Σ_j x_j w((t - t_j) / h) / Σ_j w((t - t_j) / h), a C1
+    curve of time (the window is C1 and compactly supported): the camera does not jitter.
+
+    Parameters
+    ----------
+    supports : ndarray, shape (F, 16)
+    camera : Camera
+        The view direction, zoom and view angle (not ``position``).
+    aspect : float
+    radius : int
+        The window's half-width in frames (0: each frame's own fit).
+    closed : bool, default: False
+    top, bottom : float, default: 0
+        Bands kept free (see :func:`fit_view`).
+
+    Returns
+    -------
+    list of camera positions (eye, focal point, view up), one per frame
+    """
+    axes = view_directions(camera, aspect)
+    supports = np.asarray(supports, float)
+    own, _ = _centre_and_distance(supports, axes)
+    radius = int(max(0, min(radius, (len(supports) - 1) // 2 if closed else len(supports))))
+    centres = _smooth(own, radius, closed)
+    _, need = _centre_and_distance(supports, axes, centres)
+    dist = _smooth(need, radius, closed)
+    # Lifted where the smoothing dipped below a frame's need, by the smoothed running maximum
+    # of the shortfall: >= the shortfall at every frame, and as smooth as the rest.
+    dist = dist + _smooth(_running_max(np.maximum(need - dist, 0.0), radius, closed), radius,
+                          closed)
+    dist = np.maximum(dist, need)  # rounding only: the lift covers the shortfall exactly
+    return [_position(c, float(s), axes, camera, top, bottom) for c, s in zip(centres, dist,
+                                                                              strict=True)]
+
+
+def _window(radius: int) -> np.ndarray:
+    j = np.arange(-radius, radius + 1)
+    w = np.cos(np.pi * j / (2 * (radius + 1))) ** 2
+    return w / w.sum()
+
+
+def _padded(x: np.ndarray, radius: int, closed: bool) -> np.ndarray:
+    mode = "wrap" if closed else "edge"
+    return np.pad(x, [(radius, radius)] + [(0, 0)] * (x.ndim - 1), mode=mode)
+
+
+def _smooth(x: np.ndarray, radius: int, closed: bool) -> np.ndarray:
+    """x (F, ...) convolved with the Hann window along the frames."""
+    if radius == 0:
+        return x.copy()
+    w = _window(radius)
+    p = _padded(x, radius, closed)
+    return sum(w[k] * p[k : k + len(x)] for k in range(len(w)))
+
+
+def _running_max(x: np.ndarray, radius: int, closed: bool) -> np.ndarray:
+    if radius == 0:
+        return x.copy()
+    p = _padded(x, radius, closed)
+    return np.max([p[k : k + len(x)] for k in range(2 * radius + 1)], axis=0)

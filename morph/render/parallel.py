@@ -26,7 +26,7 @@ import signal
 import sys
 import threading
 from collections import deque
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -93,12 +93,17 @@ def _scene(spec: SceneSpec):
     return _SCENES[key][1]
 
 
-def render_chunk(spec: SceneSpec, chunk: np.ndarray) -> tuple[list[np.ndarray], list]:
-    """Render a chunk of frames, shape (F, panels, N, 3), with this process's plotter for
-    ``spec``; return the images and the panels' camera positions."""
+def render_chunk(spec: SceneSpec, chunk: tuple) -> tuple[list[np.ndarray], list]:
+    """Render a chunk of frames with this process's plotter for ``spec``: ``(points, values,
+    views)``, shapes (F, panels, N, 3), (F, panels, N) or None, (F, 3, 3) or None; return the
+    images and the panels' camera positions."""
+    points, values, views = chunk
     with _LOCK:
         scene = _scene(spec)
-        return [scene.render(list(points)) for points in chunk], scene.cameras()
+        images = [scene.render(list(points[i]), None if values is None else list(values[i]),
+                               None if views is None else views[i])
+                  for i in range(len(points))]
+        return images, scene.cameras()
 
 
 def _init_worker(spec: SceneSpec) -> None:
@@ -115,15 +120,27 @@ def _render_in_worker(chunk: np.ndarray):
     return render_chunk(_WORKER_SPEC, chunk)
 
 
-def _chunks(frames: Iterable[Sequence[np.ndarray]]) -> Iterator[np.ndarray]:
+def _chunks(frames: Iterable[tuple]) -> Iterator[tuple]:
+    """Frames ``(points, values, view)`` (one array per panel for the first two; values and
+    view may be None) in chunks of :data:`CHUNK`, stacked (see :func:`render_chunk`)."""
     block = []
-    for pts in frames:
-        block.append(np.stack([np.asarray(p, dtype=float) for p in pts]))
+    for item in frames:
+        block.append(item)
         if len(block) == CHUNK:
-            yield np.stack(block)
+            yield _stacked(block)
             block = []
     if block:
-        yield np.stack(block)
+        yield _stacked(block)
+
+
+def _stacked(block: list) -> tuple:
+    points = np.stack([np.stack([np.asarray(p, dtype=float) for p in pts])
+                       for pts, _, _ in block])
+    values = (None if block[0][1] is None
+              else np.stack([np.stack([np.asarray(v, np.float32) for v in vals])
+                             for _, vals, _ in block]))
+    views = None if block[0][2] is None else np.array([view for _, _, view in block], float)
+    return points, values, views
 
 
 def _context():
@@ -135,15 +152,17 @@ def _context():
     return multiprocessing.get_context("spawn")  # pragma: no cover - needs a __main__ guard
 
 
-def render_parallel(frames: Iterable[Sequence[np.ndarray]], spec: SceneSpec,
+def render_parallel(frames: Iterable[tuple], spec: SceneSpec,
                     write: Callable[[np.ndarray], None], *, jobs: int = 2,
                     scheduler: str | None = None) -> tuple[int, list]:
-    """Render ``frames`` (one array per panel each) with ``jobs`` worker processes, or on the
+    """Render ``frames`` with ``jobs`` worker processes, or on the
     Dask cluster at ``scheduler``, calling ``write`` on each image in order.
 
     Parameters
     ----------
-    frames : iterable of sequences of ndarray
+    frames : iterable of (points, values, view)
+        One (N, 3) array per panel; one (N,) array per panel or None; a camera position or
+        None.
     spec : SceneSpec
     write : callable
         Called with each RGB image, in frame order.

@@ -81,33 +81,50 @@ class Scene:
         self.meshes = []
         position = camera.resolve(bounds, aspect=(w / panels) / h)
         label_size = self._label_size(style.labels[:panels], w / panels, h)
+        self.bounds, self.floor = np.asarray(bounds, float), style.floor
+        self.scale = style.color_scale
+        self.transparent = style.transparent
         for i in range(panels):
             self.plotter.subplot(0, i)
             if self.points_only:
                 mesh = self._add_landmarks(n_vertices, cells, style, w / panels)
             else:
                 mesh = pv.PolyData(np.zeros((n_vertices, 3)), cells)
-                actor = self.plotter.add_mesh(mesh, color=style.color, smooth_shading=False,
+                colors = {"color": style.color}
+                if self.scale is not None:
+                    mesh.point_data["values"] = np.zeros(n_vertices)
+                    colors = {"scalars": "values", "cmap": self.scale.cmap,
+                              "clim": (self.scale.lo, self.scale.hi),
+                              "show_scalar_bar": False, "interpolate_before_map": True}
+                actor = self.plotter.add_mesh(mesh, smooth_shading=False,
                                               show_edges=style.edges, specular=0.3,
-                                              specular_power=20, reset_camera=False)
+                                              specular_power=20, reset_camera=False, **colors)
                 if style.smooth:
                     actor.prop.interpolation = "gouraud"
             if style.floor and not self.points_only:
                 self._add_floor(bounds, camera.up)
             if i < len(style.labels):
                 self._add_label(style.labels[i], w / panels, h, style.background, label_size)
-            self.plotter.camera_position = position
-            # Near/far planes from the union bounds, once: VTK would otherwise keep the range it
-            # computed for the empty mesh and clip the frames.
-            eye, focus = np.array(position[0]), np.array(position[1])
-            dist = float(np.linalg.norm(eye - focus))
-            radius = float(np.linalg.norm(bounds[1] - bounds[0])) / 2 + 1e-12
-            if style.floor:
-                radius *= 3  # the floor reaches beyond the frames
-            self.plotter.camera.clipping_range = (max(dist - 1.5 * radius, 1e-3 * dist),
-                                                  dist + 1.5 * radius)
+            self._set_view(position)
             self.meshes.append(mesh)
         self.camera_position = position
+
+    def _set_view(self, position) -> None:
+        """Put the active panel's camera at ``position``, with near and far planes from the
+        union bounds (VTK would otherwise keep the range it computed for the empty mesh and
+        clip the frames)."""
+        self.plotter.camera_position = position
+        eye, focus = np.array(position[0]), np.array(position[1])
+        dist = float(np.linalg.norm(eye - focus))
+        bounds = self.bounds
+        centre = (bounds[0] + bounds[1]) / 2
+        radius = float(np.linalg.norm(bounds[1] - bounds[0])) / 2 + 1e-12
+        if self.floor:
+            radius *= 3  # the floor reaches beyond the frames
+        # From the eye to the bounds' sphere, wherever the focal point is.
+        gap = float(np.linalg.norm(eye - centre))
+        self.plotter.camera.clipping_range = (max(gap - 1.5 * radius, 1e-3 * dist),
+                                              gap + 1.5 * radius)
 
     def _add_floor(self, bounds: np.ndarray, up_axis: str) -> None:
         """A grey square under the frames' lowest point along the up axis, twice their
@@ -162,26 +179,42 @@ class Scene:
 
         mesh = pv.PolyData(np.zeros((n, 3)), lines=cells if len(cells) else None)
         if len(cells):
-            self.plotter.add_mesh(mesh, color="#555555", line_width=max(1.0, width / 320),
-                                  reset_camera=False)
-        self.plotter.add_mesh(mesh, color=style.color, style="points",
-                              render_points_as_spheres=True, point_size=max(5.0, width / 45),
-                              reset_camera=False)
+            lines = self.plotter.add_mesh(mesh, color="#555555",
+                                          line_width=max(1.0, width / 320), reset_camera=False)
+            lines.mapper.scalar_visibility = False  # grey, whatever the points' values
+        colors = {"color": style.color}
+        if self.scale is not None:
+            mesh.point_data["values"] = np.zeros(n)
+            colors = {"scalars": "values", "cmap": self.scale.cmap,
+                      "clim": (self.scale.lo, self.scale.hi), "show_scalar_bar": False}
+        self.plotter.add_mesh(mesh, style="points", render_points_as_spheres=True,
+                              point_size=max(5.0, width / 45), reset_camera=False, **colors)
         return mesh
 
-    def update(self, points: Sequence[np.ndarray]) -> None:
-        """Show these points (one (N, 3) array per panel) and render."""
-        for mesh, x in zip(self.meshes, points, strict=True):
+    def update(self, points: Sequence[np.ndarray], values: Sequence[np.ndarray] | None = None,
+               view: Sequence | None = None) -> None:
+        """Show these points (one (N, 3) array per panel), coloured by ``values`` (one (N,)
+        array per panel, with a colour scale), seen from ``view`` (a camera position for every
+        panel; default: the steady one), and render."""
+        for i, (mesh, x) in enumerate(zip(self.meshes, points, strict=True)):
             mesh.points = x
             if self.smooth:
                 mesh.point_data["Normals"] = self.normals(x)
                 mesh.point_data.active_normals_name = "Normals"
+            if self.scale is not None and values is not None:
+                mesh.point_data["values"] = np.asarray(values[i], float)
+            if view is not None:
+                self.plotter.subplot(0, i)
+                self._set_view([tuple(map(float, p)) for p in view])
         self.plotter.render()
 
-    def render(self, points: Sequence[np.ndarray]) -> np.ndarray:
-        """The picture of these points (one (N, 3) array per panel), RGB uint8."""
-        self.update(points)
-        img = self.plotter.screenshot(return_img=True)
+    def render(self, points: Sequence[np.ndarray], values: Sequence[np.ndarray] | None = None,
+               view: Sequence | None = None) -> np.ndarray:
+        """The picture of these points (see :meth:`update`): RGB uint8, or RGBA with a
+        transparent background."""
+        self.update(points, values, view)
+        img = self.plotter.screenshot(return_img=True,
+                                      transparent_background=self.transparent)
         return smooth_edges(img) if self.antialias else img
 
     def cameras(self) -> list:

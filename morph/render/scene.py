@@ -25,11 +25,24 @@ from ..morphs.blend import BLENDS
 from ..morphs.landmark import LandmarkMorph
 from ..morphs.mesh_morph import MeshMorph
 from ..output import AtomicFile
-from .framing import TITLE_BAND, UP_AXES, Camera, fit_view, support_values
+from .color_fields import COLOR_BAR_BAND, VertexField, check_cmap, stamp_color_bar
+from .framing import (
+    FOLLOW_SMOOTHING,
+    FRAMINGS,
+    TITLE_BAND,
+    UP_AXES,
+    Camera,
+    fit_support,
+    fit_view,
+    follow_views,
+    frame_supports,
+    support_values,
+    view_directions,
+)
 from .parallel import SceneSpec, available_cores, render_parallel
 from .plotter import Scene, label_color
 from .style import RenderStyle
-from .writers import BackgroundWriter, Mp4Writer, open_writer, output_kind
+from .writers import BackgroundWriter, Mp4Writer, PngWriter, open_writer, output_kind
 
 __all__ = ["UP_AXES", "Camera", "RenderInfo", "render_frames", "render_morph",
            "render_still", "frame_bounds", "check_jobs", "render_landmarks"]
@@ -117,13 +130,17 @@ class RenderInfo:
     n_frames : int
     size : (int, int)
     cameras : tuple
-        The (steady) camera of each panel, as pyvista camera positions.
+        The camera of each panel (of the first frame, with a following camera), as pyvista
+        camera positions.
+    views : tuple
+        With a following camera: its position at every frame (the same in every panel).
     """
 
     path: Path
     n_frames: int
     size: tuple[int, int]
     cameras: tuple = ()
+    views: tuple = ()
 
 
 def check_jobs(jobs: object) -> int:
@@ -143,9 +160,17 @@ def check_jobs(jobs: object) -> int:
     return jobs or available_cores()
 
 
+def _check_transparent(out, style: RenderStyle) -> None:
+    if style.transparent and not isinstance(out, PngWriter) and (
+            not isinstance(out, str | os.PathLike) or output_kind(out) != "png"):
+        raise InvalidInputError("a transparent background needs PNG output (a folder of "
+                                "PNGs or a still); GIF and MP4 have no alpha channel")
+
+
 def _open(out, fps: float, style: RenderStyle, inputs: Iterable, force: bool):
     """The writer for ``out`` (a path, or a writer already open), with the checks that need
     no work: the output type, the frame rate, even sizes for MP4."""
+    _check_transparent(out, style)
     if not isinstance(out, str | os.PathLike):
         return out
     kind = output_kind(out)
@@ -173,6 +198,8 @@ def render_frames(
     jobs: int = 1,
     scheduler: str | None = None,
     captions: Sequence[str] | None = None,
+    values: Iterable[Sequence[np.ndarray]] | None = None,
+    views: Sequence | None = None,
 ) -> RenderInfo:
     """Render frames (each a sequence of one (N, 3) array per panel) into out (.gif/.mp4/folder).
 
@@ -209,12 +236,21 @@ def render_frames(
     captions : sequence of str, optional
         One line per frame, written in its lower left corner (after rendering, in this
         process: the same with any number of workers).
+    values : iterable of sequences of ndarray, optional
+        With ``style.color_scale``: one (N,) array per panel for every frame, the colours'
+        values; the colour bar is drawn under the picture.
+    views : sequence of camera positions, optional
+        One per frame (every panel the same), e.g. from
+        :func:`~morph.render.framing.follow_views`; default: the steady ``camera``.
 
     Returns
     -------
     RenderInfo
     """
     camera, style = camera or Camera(), style or RenderStyle()
+    if (values is None) != (style.color_scale is None):
+        raise InvalidInputError("colours by value need both `values` and `style.color_scale`")
+    _check_transparent(out, style)
     jobs = check_jobs(jobs)
     w, h = style.size
     writer = _open(out, fps, style, inputs, force)
@@ -231,26 +267,31 @@ def render_frames(
             raise InvalidInputError("no frames to render")
         progress = _Progress(n_frames, quiet)
         color = label_color(style.background)
+        lift = COLOR_BAR_BAND if style.color_scale is not None else 0.0
 
         def write(img: np.ndarray) -> None:
             nonlocal count
+            if style.color_scale is not None:
+                img = stamp_color_bar(img, style.color_scale, color)
             if captions is not None:
-                img = stamp_caption(img, captions[count], color)
+                img = stamp_caption(img, captions[count], color, lift)
             writer.append(img)
             count += 1
             progress.step()
 
+        value_rows = itertools.repeat(None) if values is None else iter(values)
+        view_rows = itertools.repeat(None) if views is None else iter(views)
+        items = zip(itertools.chain([first], frames), value_rows, view_rows, strict=False)
         if jobs == 1 and scheduler is None:
             scene = Scene(cells, len(first[0]), len(first), bounds, camera, style)
             cameras = tuple(scene.cameras())
-            for pts in itertools.chain([first], frames):
-                write(scene.render(pts))
+            for pts, vals, view in items:
+                write(scene.render(pts, vals, view))
         else:
             spec = SceneSpec(np.asarray(cells), len(first[0]), len(first), np.asarray(bounds),
                              camera, style, mesa_threads=max(1, available_cores() // jobs))
 
-            _, cams = render_parallel(itertools.chain([first], frames), spec, write,
-                                      jobs=jobs, scheduler=scheduler)
+            _, cams = render_parallel(items, spec, write, jobs=jobs, scheduler=scheduler)
             cameras = tuple(cams)
         path = writer.commit()
     except BaseException:
@@ -260,29 +301,36 @@ def render_frames(
     finally:
         if scene is not None:
             scene.close()
-    return RenderInfo(Path(path), count, (w, h), cameras)
+    first_views = tuple(tuple(map(tuple, views[0])) for _ in cameras) if views else cameras
+    return RenderInfo(Path(path), count, (w, h), first_views,
+                      tuple(tuple(map(tuple, v)) for v in views) if views else ())
 
 
-def stamp_caption(img: np.ndarray, text: str, color: str) -> np.ndarray:
-    """The picture with one line of text in its lower left corner, sized with its height.
+def stamp_caption(img: np.ndarray, text: str, color: str, lift: float = 0.0) -> np.ndarray:
+    """The picture with one line of text in its lower left corner, sized with its height
+    (``lift``: a fraction of the height left free below it, for a colour bar).
 
     Parameters
     ----------
     img : ndarray, shape (H, W, C) uint8
     text : str
     color : str
+    lift : float, default: 0
 
     Returns
     -------
     ndarray
     """
-    from PIL import Image, ImageDraw, ImageFont
+    from PIL import Image, ImageColor, ImageDraw, ImageFont
 
     h = img.shape[0]
     size = int(max(8, h / 28))
-    pic = Image.fromarray(np.ascontiguousarray(img[..., :3]))
-    ImageDraw.Draw(pic).text((size // 2, h - size // 2), text, fill=color, anchor="lb",
-                             font=ImageFont.load_default(size=size))
+    rgba = img.shape[2] == 4
+    pic = Image.fromarray(np.ascontiguousarray(img if rgba else img[..., :3]),
+                          "RGBA" if rgba else "RGB")
+    fill = (*ImageColor.getrgb(color)[:3], 255) if rgba else color
+    ImageDraw.Draw(pic).text((size // 2, h - size // 2 - int(lift * h)), text, fill=fill,
+                             anchor="lb", font=ImageFont.load_default(size=size))
     return np.asarray(pic)
 
 
@@ -310,6 +358,9 @@ def render_morph(
     force: bool = False,
     jobs: int = 1,
     scheduler: str | None = None,
+    framing: str = "follow",
+    color_by: str | None = None,
+    cmap: str | None = None,
 ) -> RenderInfo:
     """Render a :class:`~morph.MeshMorph` (and, side by side, a ``compare`` morph of the same
     keyframes, e.g. the linear blend) into an animation. The morph's keyframe files are never
@@ -330,6 +381,16 @@ def render_morph(
         Render worker processes (see :func:`render_frames`).
     scheduler : str, optional
         A ``dask.distributed`` scheduler address to render on.
+    framing : {"follow", "steady"}, default: "follow"
+        A camera fitted to each frame and smoothed (:func:`~morph.render.framing.follow_views`),
+        or one steady camera fitted to every frame at once; both panels of a comparison share
+        it. A camera with an explicit ``position`` is steady.
+    color_by : {"strain", "speed", "distance"}, optional
+        Colour the meshes by this per-vertex quantity, on one scale for the whole animation
+        and both panels, with a colour bar (:mod:`morph.render.color_fields`).
+    cmap : str, optional
+        The matplotlib colour map for ``color_by`` (default: coolwarm for the strain, viridis
+        otherwise).
 
     Returns
     -------
@@ -337,6 +398,7 @@ def render_morph(
     """
     style = style or RenderStyle()
     check_jobs(jobs)
+    _check_look(framing, color_by, cmap)
     writer = _open(out, fps, style, morph.source_paths, force)
     try:
         ts = morph.sample_times(n_frames)
@@ -344,29 +406,107 @@ def render_morph(
         used = np.unique(morph.faces)
         if used.size == morph.n_vertices:
             used = None  # every vertex is drawn: no gather per frame
-        w, h = style.size
-        aspect = w / len(morphs) / h
-        camera = camera or Camera()
-        top = TITLE_BAND if style.labels or compare is not None else 0.0
-        if len(ts) * len(morphs) * morph.n_vertices * 24 <= FRAME_CACHE_BYTES:
+        cached = len(ts) * len(morphs) * morph.n_vertices * 24 <= FRAME_CACHE_BYTES
+        if cached:
             # Evaluated once: the framing pass and the render share the frames.
-            cached = [m.frames(ts) for m in morphs]
-            camera, bounds = fit_view(cached, camera, aspect, used, top)
-            frames = zip(*cached, strict=True)
+            stacks = [m.frames(ts) for m in morphs]
+
+            def frames_at(index: np.ndarray) -> list[np.ndarray]:
+                return [x[index] for x in stacks]
         else:  # too many to keep: two passes, memory independent of the number of frames
-            camera, bounds = fit_view(
-                (x for m in morphs for x in m.iter_frames(ts, chunk=32)), camera, aspect, used,
-                top)
-            frames = zip(*(m.iter_frames(ts, chunk=16) for m in morphs), strict=True)
+            def frames_at(index: np.ndarray) -> list[np.ndarray]:
+                return [m.frames(ts[index]) for m in morphs]
         if compare is not None and not style.labels:
             style = dataclasses.replace(style, labels=(morph_label(morph), morph_label(compare)))
-        return render_frames(frames, morph.faces, writer, n_frames=n_frames, bounds=bounds,
-                             fps=fps, camera=camera, style=style, quiet=quiet, jobs=jobs,
-                             scheduler=scheduler,
-                             captions=time_captions(ts, fps) if style.show_time else None)
+        field = None
+        if color_by is not None:
+            field = VertexField(color_by, morph.keyframes, morph.faces, morph.times,
+                                morph.closed, fps, len(morphs))
+        return _render_samples(frames_at, ts, morph.faces, writer, panels=len(morphs),
+                               intervals=len(morph.times) - 1, closed=morph.closed,
+                               used=used, fps=fps, camera=camera, style=style, quiet=quiet,
+                               jobs=jobs, scheduler=scheduler,
+                               framing=framing, field=field, cmap=cmap, cached=cached)
     except BaseException:
         writer.discard()
         raise
+
+
+def _check_look(framing: str, color_by: str | None, cmap: str | None) -> None:
+    if framing not in FRAMINGS:
+        raise InvalidInputError(f"`framing` must be one of {', '.join(FRAMINGS)}, got "
+                                f"{framing!r}")
+    if cmap is not None:
+        check_cmap(cmap)
+        if color_by is None:
+            raise InvalidInputError("`cmap` colours by a value: give `color_by` too")
+
+
+#: Frames evaluated at a time by the framing pass of a render.
+FRAMING_CHUNK = 32
+#: Values of a colour field kept (evenly subsampled) to choose its range.
+RANGE_SAMPLE = 2_000_000
+
+
+def _render_samples(frames_at, ts: np.ndarray, cells: np.ndarray, writer, *, panels: int,
+                    intervals: int, closed: bool, used: np.ndarray | None, fps: float,
+                    camera: Camera | None, style: RenderStyle, quiet: bool, jobs: int,
+                    scheduler: str | None,
+                    framing: str, field: VertexField | None, cmap: str | None,
+                    cached: bool) -> RenderInfo:
+    """Frame, colour and render the samples ``ts`` (``frames_at(index)``: one (f, N, 3) stack
+    per panel): a first pass gathers each frame's support values (the camera) and the
+    colour field's range, the second renders."""
+    count = len(ts)
+    w, h = style.size
+    aspect = w / panels / h
+    camera = camera or Camera()
+    top = TITLE_BAND if style.labels else 0.0
+    axes = view_directions(camera, aspect)
+    supports = np.empty((count, len(axes)))
+    values: list = []
+    seen: list = []  # a subsample of the field's values, for its range
+    for start in range(0, count, FRAMING_CHUNK):
+        index = np.arange(start, min(start + FRAMING_CHUNK, count))
+        stacks = frames_at(index)
+        supports[index] = np.max([frame_supports(x, axes, used) for x in stacks], axis=0)
+        if field is not None:
+            chunk = field.values(ts, index, frames_at, count)
+            step = max(1, count * panels * field.n_vertices // RANGE_SAMPLE)
+            seen.extend(v.ravel()[::step] for v in chunk)
+            if cached:
+                values.append(chunk)
+    bottom = 0.0
+    if field is not None:
+        style = dataclasses.replace(style, color_scale=field.scale(np.concatenate(seen), cmap))
+        bottom = COLOR_BAR_BAND
+    views = None
+    if framing == "follow" and camera.position is None and count > 1:
+        radius = int(round(FOLLOW_SMOOTHING * count / intervals))
+        views = follow_views(supports, camera, aspect, radius=radius, closed=closed, top=top,
+                             bottom=bottom)
+        bounds = np.stack([-supports[:, 3:6].max(axis=0), supports[:, :3].max(axis=0)])
+        camera = Camera(position=views[0], view_angle=camera.view_angle, up=camera.up)
+    else:
+        camera, bounds = fit_support(supports.max(axis=0), camera, aspect, top, bottom)
+
+    def frames() -> Iterable[list[np.ndarray]]:
+        for start in range(0, count, 16):
+            index = np.arange(start, min(start + 16, count))
+            yield from zip(*frames_at(index), strict=True)
+
+    def value_rows() -> Iterable[list[np.ndarray]]:
+        chunks = iter(values) if cached else (
+            field.values(ts, np.arange(a, min(a + 16, count)), frames_at, count)
+            for a in range(0, count, 16))
+        for chunk in chunks:
+            yield from zip(*chunk, strict=True)
+
+    return render_frames(frames(), cells, writer, n_frames=count, bounds=bounds, fps=fps,
+                         camera=camera, style=style, quiet=quiet, jobs=jobs,
+                         scheduler=scheduler,
+                         captions=time_captions(ts, fps) if style.show_time else None,
+                         values=value_rows() if field is not None else None, views=views)
 
 
 def render_landmarks(
@@ -384,6 +524,9 @@ def render_landmarks(
     inputs: Iterable = (),
     jobs: int = 1,
     scheduler: str | None = None,
+    framing: str = "follow",
+    color_by: str | None = None,
+    cmap: str | None = None,
 ) -> RenderInfo:
     """Render a :class:`~morph.morphs.landmark.LandmarkMorph` as points (and ``links``,
     pairs of landmark indices from 0, as lines), beside a ``compare`` morph if given. 2-D
@@ -404,6 +547,9 @@ def render_landmarks(
         Files never to overwrite.
     jobs : int, default: 1
     scheduler : str, optional
+    framing, color_by, cmap : optional
+        As for :func:`render_morph`; the strain of landmarks is over their links (every pair
+        without links).
 
     Returns
     -------
@@ -411,6 +557,7 @@ def render_landmarks(
     """
     style = style or RenderStyle()
     check_jobs(jobs)
+    _check_look(framing, color_by, cmap)
     writer = _open(out, fps, style, inputs, force)
     try:
         ts = morph.sample_times(n_frames)
@@ -424,13 +571,21 @@ def render_landmarks(
         if compare is not None and not style.labels:
             style = dataclasses.replace(style, labels=tuple(map(_landmark_label, morphs)))
         links = np.empty((0, 2), np.int64) if links is None else np.asarray(links, np.int64)
-        w, h = style.size
-        camera, bounds = fit_view(stacks, camera, w / len(morphs) / h,
-                                  top=TITLE_BAND if style.labels else 0.0)
-        return render_frames(zip(*stacks, strict=True), links, writer, n_frames=n_frames,
-                             bounds=bounds, fps=fps, camera=camera, style=style,
-                             quiet=quiet, jobs=jobs, scheduler=scheduler,
-                             captions=time_captions(ts, fps) if style.show_time else None)
+        field = None
+        if color_by is not None:
+            keys = morph.keyframes
+            keys = np.concatenate([keys, np.zeros(keys.shape[:2] + (3 - keys.shape[2],))], 2)
+            field = VertexField(color_by, keys, links, morph.times, morph.closed, fps,
+                                len(morphs))
+
+        def frames_at(index: np.ndarray) -> list[np.ndarray]:
+            return [x[index] for x in stacks]
+
+        return _render_samples(frames_at, ts, links, writer, panels=len(morphs),
+                               intervals=len(morph.times) - 1, closed=morph.closed,
+                               used=None, fps=fps, camera=camera, style=style, quiet=quiet,
+                               jobs=jobs, scheduler=scheduler,
+                               framing=framing, field=field, cmap=cmap, cached=True)
     except BaseException:
         writer.discard()
         raise
@@ -483,7 +638,7 @@ def render_still(
 
     Returns
     -------
-    ndarray, shape (H, W, 3) uint8
+    ndarray, shape (H, W, 3) uint8, or (H, W, 4) with ``style.transparent``
     """
     style = style or RenderStyle()
     vertices = np.asarray(vertices, dtype=float)
@@ -494,9 +649,10 @@ def render_still(
     bounds = np.asarray(bounds)
     scene = Scene(np.asarray(faces), len(vertices), 1, bounds, camera or Camera(), style)
     try:
-        img = scene.render([vertices])[..., :3]
+        img = scene.render([vertices])
     finally:
         scene.close()
+    img = img if style.transparent else img[..., :3]
     if out is not None:
         from PIL import Image
 

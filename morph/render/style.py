@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from ..errors import InvalidInputError
+from .color_fields import ColorScale
 
 __all__ = ["RenderStyle", "check_color", "MIN_SIZE", "MAX_SIZE"]
 
@@ -31,6 +32,11 @@ class RenderStyle:
         A floor under the frames' lowest point along the camera's up axis.
     show_time : bool, default: False
         Write each frame's time and number in its lower left corner.
+    color_scale : ColorScale, optional
+        Colour the meshes by per-vertex values on this scale (instead of ``color``), with a
+        colour bar under the picture (:mod:`morph.render.color_fields`).
+    transparent : bool, default: False
+        A transparent background (alpha 0): pictures are RGBA, for PNG output only.
     """
 
     size: tuple[int, int] = (640, 480)
@@ -42,6 +48,8 @@ class RenderStyle:
     antialias: bool = True
     floor: bool = False
     show_time: bool = False
+    color_scale: ColorScale | None = None
+    transparent: bool = False
 
     def __post_init__(self):
         try:

@@ -297,7 +297,8 @@ class Mp4Writer(Writer):
 
 
 class PngWriter(Writer):
-    """A folder of ``frame-0000.png``, ... (see :class:`morph.output.OutputFolder`).
+    """A folder of ``frame-0000.png``, ... (see :class:`morph.output.OutputFolder`); RGBA
+    frames keep their alpha.
 
     Parameters
     ----------
@@ -320,7 +321,9 @@ class PngWriter(Writer):
         from PIL import Image
 
         path = self.out.path(f"frame-{self.count:04d}.png")
-        Image.fromarray(np.ascontiguousarray(rgb[..., :3])).save(path, format="PNG")
+        # RGBA kept: a transparent background (RenderStyle.transparent) stays transparent.
+        rgb = rgb if rgb.shape[2] == 4 else rgb[..., :3]
+        Image.fromarray(np.ascontiguousarray(rgb)).save(path, format="PNG")
         self.count += 1
 
     def commit(self) -> Path:
