@@ -351,14 +351,16 @@ def test_demo_never_clips_the_subject(tmp_path):
     """Every frame of the demo (both panels) leaves the subject inside the picture: no
     non-background pixel on a panel's border (it used a 1.1 zoom, which cut an arm off)."""
     from morph.cli import main
+    from morph.render.color_fields import COLOR_BAR_BAND
 
     out = tmp_path / "demo"
     assert main(["demo", "-o", str(out), "--frames", "100", "--size", "320x160",
                  "--quiet"]) == 0
     frames = sorted(out.glob("*.png"))
     assert len(frames) == 100
+    band = int(np.ceil(COLOR_BAR_BAND * 160))  # the demo's strain colour bar, across both
     for png in frames:
-        bg = (iio.imread(png)[..., :3] == 255).all(axis=-1)
+        bg = (iio.imread(png)[..., :3] == 255).all(axis=-1)[:-band]
         for panel in (bg[:, :160], bg[:, 160:]):
             assert panel[0].all() and panel[-1].all() and panel[:, 0].all() and panel[:, -1].all()
 

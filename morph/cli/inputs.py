@@ -63,7 +63,7 @@ def expand_folders(args) -> None:
     """Keyframes given as a folder: its mesh files (else its landmark files) in natural order
     of their names (frame-2 before frame-10), in place of the folder; and the name of a
     bundled example set (``tube``, ``fish``; ``morph examples`` lists them) where no such file
-    or folder exists: its files, wherever morph is installed."""
+    or folder exists: its files, wherever morph is installed; likewise ``--links fish``."""
     from ..io.examples import EXAMPLE_SETS, LANDMARK_SETS, example_keyframes, example_landmarks
     from ..io.landmarks import LANDMARK_SUFFIXES
     from ..io.meshes import MESH_SUFFIXES, keyframe_files
@@ -95,6 +95,9 @@ def expand_folders(args) -> None:
             else:
                 out += keyframe_files(p, LANDMARK_SUFFIXES + MESH_SUFFIXES)
         setattr(args, name, out)
+    links = getattr(args, "links", None)
+    if links is not None and not Path(links).exists() and str(links) in LANDMARK_SETS:
+        args.links = example_landmarks(str(links))[1]  # `--links fish`: the bundled links
 
 
 def plural(n: int, word: str) -> str:

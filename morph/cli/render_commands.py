@@ -232,7 +232,8 @@ def cmd_demo(args) -> int:
     add_render_options(parser)
     ns = parser.parse_args([*map(str, keyframes), "-o", str(out), "--closed", "--fps", "20",
                             "--frames", str(args.frames), "--size", "x".join(map(str, args.size)),
-                            "--compare", "linear", "--azimuth", "30", "--elevation", "35",
+                            "--compare", "linear", "--color-by", "strain", "--azimuth", "30",
+                            "--elevation", "35",
                             *(["--quiet"] if args.quiet else [])])
     return _animate(ns, keyframes)
 

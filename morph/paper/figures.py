@@ -37,7 +37,10 @@ def _polyline(points: np.ndarray):
 def _plotter(size=(800, 600)):
     import pyvista as pv
 
-    pl = pv.Plotter(off_screen=True, window_size=size)
+    from ..render.plotter import window_kind
+
+    with window_kind(off_screen=True):  # EGL: no display needed, and no warning about one
+        pl = pv.Plotter(off_screen=True, window_size=size)
     pl.set_background("white")
     return pl
 

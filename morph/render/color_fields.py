@@ -96,7 +96,7 @@ class ColorScale:
 
         u = np.clip((np.asarray(values, float) - self.lo) / (self.hi - self.lo), 0, 1)
         lut = matplotlib.colormaps[self.cmap].resampled(256)
-        return (lut(u)[..., :3] * 255 + 0.5).astype(np.uint8)
+        return (np.asarray(lut(u))[..., :3] * 255 + 0.5).astype(np.uint8)
 
 
 def vertex_incidence(pairs: np.ndarray, n_vertices: int) -> tuple[np.ndarray, np.ndarray,
@@ -273,21 +273,32 @@ def stamp_color_bar(img: np.ndarray, scale: ColorScale, color: str) -> np.ndarra
 
     h, w = img.shape[:2]
     band = max(10, int(round(COLOR_BAR_BAND * h)))
-    text_px = max(9, int(round(band * 0.5)))
-    font = ImageFont.load_default(size=text_px)
     mode = "RGBA" if img.shape[2] == 4 else "RGB"
     pic = Image.fromarray(np.ascontiguousarray(img), mode)
     draw = ImageDraw.Draw(pic)
     fill = color if mode == "RGB" else (*_rgb(color), 255)
     y_mid = h - band / 2
-    title_w = draw.textlength(scale.title + "  ", font=font)
     lo_text, hi_text = _tick(scale.lo), _tick(scale.hi)
-    lo_w = draw.textlength(lo_text + " ", font=font)
-    hi_w = draw.textlength(" " + hi_text, font=font)
-    bar_w = max(20, int(min(0.45 * w, w - title_w - lo_w - hi_w - 2 * text_px)))
+
+    def layout(title: str, smallest: int = 6):
+        """The largest text (up to half the band) at which the title, the ends and a bar of
+        a fifth of the width fit: (font, title, widths, room for the bar), or None."""
+        for px in range(max(9, int(round(band * 0.5))), smallest - 1, -1):
+            font = ImageFont.load_default(size=px)
+            widths = [draw.textlength(title + "  ", font=font) if title else 0.0,
+                      draw.textlength(lo_text + " ", font=font),
+                      draw.textlength(" " + hi_text, font=font)]
+            room = w - 4 - sum(widths)
+            if room >= 0.2 * w or px == smallest and not title:
+                return font, title, widths, room
+        return None
+
+    # On a small picture without the title if need be.
+    font, title, (title_w, lo_w, hi_w), room = layout(scale.title) or layout("")
+    bar_w = int(max(4, min(0.45 * w, room)))
     total = title_w + lo_w + bar_w + hi_w
     x = max(2.0, (w - total) / 2)
-    draw.text((x, y_mid), scale.title, fill=fill, anchor="lm", font=font)
+    draw.text((x, y_mid), title, fill=fill, anchor="lm", font=font)
     x += title_w
     draw.text((x, y_mid), lo_text, fill=fill, anchor="lm", font=font)
     x0 = int(round(x + lo_w))

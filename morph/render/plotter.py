@@ -18,7 +18,7 @@ if TYPE_CHECKING:
     from .framing import Camera
     from .style import RenderStyle
 
-__all__ = ["Scene", "label_color"]
+__all__ = ["Scene", "label_color", "window_kind"]
 
 
 def label_color(background: str) -> str:
@@ -42,7 +42,7 @@ def label_color(background: str) -> str:
 
 
 @contextlib.contextmanager
-def _window_kind(off_screen: bool):
+def window_kind(off_screen: bool):
     """VTK's render window class while a plotter is made: EGL (Mesa on the CPU, no display
     needed; VTK would first try X and warn) offscreen, X for a window on Linux. Only while the
     window is made, and never over the user's own ``VTK_DEFAULT_OPENGL_WINDOW``."""
@@ -64,7 +64,7 @@ class Scene:
                  camera: Camera, style: RenderStyle, *, off_screen: bool = True):
         import pyvista as pv
         w, h = style.size
-        with _window_kind(off_screen):
+        with window_kind(off_screen):
             self.plotter = pv.Plotter(off_screen=off_screen, shape=(1, panels),
                                       window_size=(w, h), border=False)
         # No multisampling: on software GL it more than doubles the cost of a frame; the

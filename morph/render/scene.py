@@ -25,7 +25,7 @@ from ..morphs.blend import BLENDS
 from ..morphs.landmark import LandmarkMorph
 from ..morphs.mesh_morph import MeshMorph
 from ..output import AtomicFile
-from .color_fields import COLOR_BAR_BAND, VertexField, check_cmap, stamp_color_bar
+from .color_fields import COLOR_BAR_BAND, ColorScale, VertexField, check_cmap, stamp_color_bar
 from .framing import (
     FOLLOW_SMOOTHING,
     FRAMINGS,
@@ -134,6 +134,8 @@ class RenderInfo:
         camera positions.
     views : tuple
         With a following camera: its position at every frame (the same in every panel).
+    color_scale : ColorScale or None
+        The scale of the colours by value, shared by every panel and frame.
     """
 
     path: Path
@@ -141,6 +143,7 @@ class RenderInfo:
     size: tuple[int, int]
     cameras: tuple = ()
     views: tuple = ()
+    color_scale: ColorScale | None = None
 
 
 def check_jobs(jobs: object) -> int:
@@ -303,7 +306,8 @@ def render_frames(
             scene.close()
     first_views = tuple(tuple(map(tuple, views[0])) for _ in cameras) if views else cameras
     return RenderInfo(Path(path), count, (w, h), first_views,
-                      tuple(tuple(map(tuple, v)) for v in views) if views else ())
+                      tuple(tuple(map(tuple, v)) for v in views) if views else (),
+                      style.color_scale)
 
 
 def stamp_caption(img: np.ndarray, text: str, color: str, lift: float = 0.0) -> np.ndarray:
