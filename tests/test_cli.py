@@ -173,9 +173,14 @@ def test_export_and_info(tmp_path, capsys):
 
 
 def test_help_and_version(capsys):
-    for cmd in ("animate", "export", "info", "demo", "figures"):
-        assert run([cmd, "--help"]) == 0
-        assert "examples:" in capsys.readouterr().out
+    from morph.cli.parser import EXAMPLES
+
+    for cmd in EXAMPLES:
+        assert run([cmd, *(["pca"] if cmd == "plot" else []), "--help"]) == 0
+        text = capsys.readouterr().out
+        assert "examples:" in text or cmd == "plot"
+        # Only what a user has after an install: the bundled sets by name, their own files.
+        assert "meshes/" not in text and "shared" not in text, cmd
     assert run(["--version"]) == 0
     assert capsys.readouterr().out.startswith("morph ")
 

@@ -44,37 +44,39 @@ from .render_commands import cmd_animate, cmd_demo, cmd_modes, cmd_still, cmd_vi
 
 EXAMPLES = {
     "animate": """examples:
-  morph animate meshes/tube/tube-*.ply -o tube.gif
+  morph animate tube -o tube.gif
   morph animate a.obj b.obj c.obj -o morph.mp4 --frames 120 --size 1280x720
-  morph animate meshes/starfish/*.ply -o cmp.gif --compare linear --closed --size 960x480
+  morph animate starfish -o cmp.gif --compare linear --closed --size 960x480
+  morph animate limb -o limb.gif --space deformation --compare kendall --color-by strain
+  morph animate tube -o frames/ --camera steady --transparent
   morph animate a.obj b.obj -o frames/ --times 0,2 --method alpha --pose fixed""",
     "export": """examples:
-  morph export meshes/tube/tube-*.ply -o tube.glb
+  morph export tube -o tube.glb
   morph export a.obj b.obj c.obj -o walk.glb --space deformation --tolerance 1e-5
-  morph export meshes/limb/limb-*.ply -o limb.usdc --fps 30
-  morph export meshes/tube/tube-*.ply -o tube-frames --frames 30
+  morph export limb -o limb.usdc --fps 30
+  morph export tube -o tube-frames --frames 30
   morph export a.obj b.obj -o out --format obj --method geodesic""",
     "view": """examples:
-  morph view meshes/starfish/*.ply --compare linear --closed
-  morph view meshes/limb/*.ply --space deformation --compare kendall""",
+  morph view starfish --compare linear --closed
+  morph view limb --space deformation --compare kendall""",
     "examples": """examples:
   morph examples
   morph animate tube -o tube.gif""",
     "still": """examples:
-  morph still meshes/limb/limb-*.ply --space deformation -t 1.5 -o limb.png
-  morph still meshes/tube/*.ply -o tube.png --size 800x600 --azimuth 60""",
+  morph still limb --space deformation -t 1.5 -o limb.png
+  morph still tube -o tube.png --size 800x600 --azimuth 60""",
     "test": """examples:
   morph test gorf.tps gorm.tps --by-file
   morph test skulls.tps --groups sexes.csv --permutations 9999""",
     "procrustes": """examples:
-  morph procrustes meshes/fish/fish.tps -o aligned.tps
+  morph procrustes fish -o aligned.tps
   morph procrustes a.tps b.tps -o aligned.csv --scaling full --tangent""",
     "plot": """examples:
-  morph plot distances meshes/tube/tube-*.ply -o distances.png
+  morph plot distances tube -o distances.png
   morph plot pca specimens.tps -o pca.svg --curve
   morph plot modes specimens.tps -o modes.pdf --links links.txt""",
     "info": """examples:
-  morph info meshes/tube/tube-*.ply""",
+  morph info tube""",
     "modes": """examples:
   morph modes poses/*.obj -o modes.gif --modes 3 --size 960x320
   morph modes shapes/*.ply -o modes.mp4 --sigma 3 --frames 96""",
