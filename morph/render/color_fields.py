@@ -41,7 +41,7 @@ COLOR_FIELDS = ("strain", "speed", "distance")
 DEFAULT_CMAPS = {"strain": "coolwarm", "speed": "viridis", "distance": "viridis"}
 #: Titles of the colour bar, with the units.
 FIELD_TITLES = {"strain": "strain (%)", "speed": "speed (% of diagonal / s)",
-                "distance": "distance between panels (% of diagonal)"}
+                "distance": "distance (% of diagonal)"}
 #: The colour scale ends at this percentile of the values over the whole animation.
 RANGE_PERCENTILE = 99.0
 #: The fraction of the picture's height kept free at the bottom for the colour bar.
