@@ -381,3 +381,21 @@ def test_showcase_script_runs(tmp_path):
         ramp = np.abs(np.diff(band, axis=2)).sum(axis=-1)  # a colour bar: colours in a row
         assert (ramp > 0).sum() > 20
     assert not any(p.name.startswith("tmp") for p in (tmp_path / "showcase").iterdir())
+
+
+def test_still_by_strain_shows_the_deformation_space_keeping_lengths(tmp_path, monkeypatch):
+    """The README's claim, by pixels: half-way between two keyframes of the limb the Kendall
+    morph's strain colours are far from the map's neutral middle, the deformation space's
+    close to it; both stills carry the colour bar."""
+    monkeypatch.chdir(tmp_path)
+    tone = {}
+    for space in ("kendall", "deformation"):
+        assert main(["still", "limb", "-t", "2.5", "-o", f"{space}.png", "--space", space,
+                     "--color-by", "strain", "--size", "240x180", "--flat"]) == 0
+        img = iio.imread(f"{space}.png")[..., :3].astype(int)
+        band = int(np.ceil(COLOR_BAR_BAND * 180))
+        body, bar = img[:-band], img[-band:]
+        mesh = np.abs(body - 255).sum(axis=-1) > 30
+        tone[space] = np.abs(body[..., 2] - body[..., 0])[mesh].mean()
+        assert (np.abs(np.diff(bar, axis=1)).sum(axis=-1) > 0).sum() > 20  # the bar's ramp
+    assert tone["kendall"] > 2 * tone["deformation"], tone

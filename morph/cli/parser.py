@@ -64,7 +64,8 @@ EXAMPLES = {
   morph animate tube -o tube.gif""",
     "still": """examples:
   morph still limb --space deformation -t 1.5 -o limb.png
-  morph still tube -o tube.png --size 800x600 --azimuth 60""",
+  morph still tube -o tube.png --size 800x600 --azimuth 60
+  morph still limb -t 2.5 -o limb-strain.png --color-by strain""",
     "test": """examples:
   morph test gorf.tps gorm.tps --by-file
   morph test skulls.tps --groups sexes.csv --permutations 9999""",
@@ -186,7 +187,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="picture size (default 640x480)")
     add_morph_options(p)
     add_look_options(p)
-    add_transparent_option(p.add_argument_group("picture"))
+    g = p.add_argument_group("picture")
+    g.add_argument("--color-by", choices=("strain",),
+                   help="colour by strain: each vertex's largest relative change of edge "
+                        "length against the keyframes' own lengths blended in time (%%), with "
+                        "a colour bar (speed and distance: morph animate)")
+    g.add_argument("--cmap", metavar="NAME",
+                   help="matplotlib colour map for --color-by (default: coolwarm)")
+    add_transparent_option(g)
 
     p = add("view", cmd_view, "open an interactive preview: a time slider, play/pause "
                               "(space), frame steps (left/right arrows)")

@@ -245,6 +245,15 @@ def cmd_still(args) -> int:
 
     if args.output.suffix.lower() != ".png":
         raise MorphError(f"{args.output}: a still is written as .png")
+    if args.cmap is not None and args.color_by is None:
+        raise MorphError("--cmap: colours by a value; give --color-by too")
+    if args.cmap is not None:
+        from ..render.color_fields import check_cmap
+
+        try:
+            check_cmap(args.cmap)
+        except MorphError as exc:
+            raise MorphError(f"--cmap: {str(exc).removeprefix('`cmap`: ')}") from None
     if names_landmark_files(args.keyframes):
         raise MorphError("still: renders meshes; for landmark files use morph plot or "
                          "morph animate")
@@ -255,8 +264,18 @@ def cmd_still(args) -> int:
     if not lo <= t <= hi:
         raise MorphError(f"--at {t:g}: outside the keyframe times {lo:g}..{hi:g}")
     camera, style = camera_and_style(args)
-    render_still(morph.frame(t), morph.faces, args.output, camera=camera, style=style,
-                 inputs=args.keyframes)
+    x, values = morph.frame(t), None
+    if args.color_by is not None:
+        import dataclasses
+
+        from ..render.color_fields import VertexField
+
+        field = VertexField(args.color_by, morph.keyframes, morph.faces, morph.times,
+                            morph.closed, 1.0, 1)
+        values = field.strain(np.array([t]), x[None])[0]
+        style = dataclasses.replace(style, color_scale=field.scale(values, args.cmap))
+    render_still(x, morph.faces, args.output, camera=camera, style=style,
+                 inputs=args.keyframes, values=values)
     print(f"wrote {args.output} (t = {t:g} of {lo:g}..{hi:g}, {style.size[0]}x"
           f"{style.size[1]})")
     return 0

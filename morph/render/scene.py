@@ -626,6 +626,7 @@ def render_still(
     camera: Camera | None = None,
     style: RenderStyle | None = None,
     inputs: Iterable = (),
+    values: np.ndarray | None = None,
 ) -> np.ndarray:
     """Render one mesh; return the RGB image and, if ``out`` is given, write it as PNG.
 
@@ -639,24 +640,32 @@ def render_still(
     style : RenderStyle, optional
     inputs : iterable of paths, optional
         Files ``out`` must never replace (the keyframes).
+    values : ndarray, shape (N,), optional
+        With ``style.color_scale``: the colours' values (the colour bar is drawn under the
+        picture).
 
     Returns
     -------
     ndarray, shape (H, W, 3) uint8, or (H, W, 4) with ``style.transparent``
     """
     style = style or RenderStyle()
+    if (values is None) != (style.color_scale is None):
+        raise InvalidInputError("colours by value need both `values` and `style.color_scale`")
     vertices = np.asarray(vertices, dtype=float)
     faces = np.asarray(faces)
     w, h = style.size
     if bounds is None:
-        camera, bounds = fit_view([vertices], camera or Camera(), w / h, np.unique(faces))
+        camera, bounds = fit_view([vertices], camera or Camera(), w / h, np.unique(faces),
+                                  bottom=COLOR_BAR_BAND if values is not None else 0.0)
     bounds = np.asarray(bounds)
     scene = Scene(np.asarray(faces), len(vertices), 1, bounds, camera or Camera(), style)
     try:
-        img = scene.render([vertices])
+        img = scene.render([vertices], None if values is None else [np.asarray(values)])
     finally:
         scene.close()
     img = img if style.transparent else img[..., :3]
+    if values is not None:
+        img = stamp_color_bar(img, style.color_scale, label_color(style.background))
     if out is not None:
         from PIL import Image
 
