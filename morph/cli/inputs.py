@@ -188,22 +188,29 @@ def camera_and_style(args, labels: tuple[str, ...] = ()):
     return camera, style
 
 
+def check_cmap_option(args) -> None:
+    """``--cmap``: a matplotlib colour map, and only with ``--color-by``."""
+    from ..render.color_fields import check_cmap
+
+    if args.cmap is None:
+        return
+    if args.color_by is None:
+        raise MorphError("--cmap: colours by a value; give --color-by too")
+    try:
+        check_cmap(args.cmap)
+    except MorphError as exc:
+        raise MorphError(f"--cmap: {str(exc).removeprefix('`cmap`: ')}") from None
+
+
 def picture_options(args) -> dict:
     """``framing``, ``color_by`` and ``cmap`` for render_morph / render_landmarks, checked
     against the output and the comparison before any work."""
     from ..render import output_kind
-    from ..render.color_fields import check_cmap
 
     if args.transparent and output_kind(args.output) != "png":
         raise MorphError(f"--transparent: {args.output} is not PNG output; GIF and MP4 have no "
                          "transparency (write a folder of PNGs)")
-    if args.cmap is not None:
-        if args.color_by is None:
-            raise MorphError("--cmap: colours by a value; give --color-by too")
-        try:
-            check_cmap(args.cmap)
-        except MorphError as exc:
-            raise MorphError(f"--cmap: {str(exc).removeprefix('`cmap`: ')}") from None
+    check_cmap_option(args)
     if args.color_by == "distance" and not args.compare:
         raise MorphError("--color-by distance: the distance is to the other panel's morph; "
                          "give --compare")

@@ -15,6 +15,7 @@ from .inputs import (
     build_compare,
     build_morph,
     camera_and_style,
+    check_cmap_option,
     frame_count,
     keyframe_count,
     keyframe_inputs,
@@ -245,15 +246,7 @@ def cmd_still(args) -> int:
 
     if args.output.suffix.lower() != ".png":
         raise MorphError(f"{args.output}: a still is written as .png")
-    if args.cmap is not None and args.color_by is None:
-        raise MorphError("--cmap: colours by a value; give --color-by too")
-    if args.cmap is not None:
-        from ..render.color_fields import check_cmap
-
-        try:
-            check_cmap(args.cmap)
-        except MorphError as exc:
-            raise MorphError(f"--cmap: {str(exc).removeprefix('`cmap`: ')}") from None
+    check_cmap_option(args)
     if names_landmark_files(args.keyframes):
         raise MorphError("still: renders meshes; for landmark files use morph plot or "
                          "morph animate")
