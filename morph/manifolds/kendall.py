@@ -84,31 +84,54 @@ def _newton_polar3(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Reference: N. J. Higham, *Computing the polar decomposition, with applications*, SIAM J.
     Sci. Stat. Comput. 7 (1986); *Functions of Matrices*, SIAM 2008, section 8.6.
     """
-    x = np.moveaxis(c.reshape(c.shape[:-2] + (9,)), -1, 0)
-    norm = np.sqrt(np.einsum("i...,i...->...", x, x))
+    flat = c.reshape(-1, 9)
+    out = np.empty_like(flat)
+    ok = np.empty(len(flat), dtype=bool)
+    # In blocks that stay in cache: on whole batches every temporary is a fresh allocation of
+    # megabytes, and the page faults cost more than the arithmetic.
+    for start in range(0, len(flat), NEWTON_BLOCK):
+        part = slice(start, start + NEWTON_BLOCK)
+        x, ok[part] = _newton_block(np.ascontiguousarray(flat[part].T))
+        out[part] = x.T
+    return out.reshape(c.shape), ok.reshape(c.shape[:-2])
+
+
+#: Matrices per block of the Newton iteration (its nine rows of temporaries fit in cache).
+NEWTON_BLOCK = 2048
+
+
+def _newton_block(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_newton_polar3` on the entries x (9, n) of n matrices (row-major): the factors'
+    entries (9, n) and where the iteration applies."""
+    norm = np.sqrt(np.einsum("ij,ij->j", x, x))
     ok = norm > 0
     x = x / np.where(ok, norm, 1.0)
     a, b, cc, d, e, f, g, h, i = x
     ok &= a * (e * i - f * h) - b * (d * i - f * g) + cc * (d * h - e * g) > NEWTON_MIN_DET
-    x = np.where(ok, x, np.eye(3).reshape(9, *([1] * (x.ndim - 1))))
+    x = np.where(ok, x, np.eye(3).reshape(9, 1))
+    # Each matrix stops once its own step is at rounding level: the iteration converges
+    # quadratically, and most matrices are done iterations before the slowest.
+    active = np.arange(x.shape[1])
     for _ in range(NEWTON_MAX_ITER):
-        a, b, cc, d, e, f, g, h, i = x
+        xa = x[:, active]
+        a, b, cc, d, e, f, g, h, i = xa
         cof = np.stack([e * i - f * h, f * g - d * i, d * h - e * g,
                         cc * h - b * i, a * i - cc * g, b * g - a * h,
                         b * f - cc * e, cc * d - a * f, a * e - b * d])
         det = a * cof[0] + b * cof[1] + cc * cof[2]
         # X^{-T} = cof / det; gamma^4 = ||X^{-1}||^2 / ||X||^2.
-        gam = (np.einsum("i...,i...->...", cof, cof) / (det * det)
-               / np.einsum("i...,i...->...", x, x)) ** 0.25
-        new = 0.5 * (gam * x + cof / (gam * det))
-        step = np.abs(new - x).max()
-        x = new
-        if step < 1e-15:
+        gam = (np.einsum("ij,ij->j", cof, cof) / (det * det)
+               / np.einsum("ij,ij->j", xa, xa)) ** 0.25
+        new = 0.5 * (gam * xa + cof / (gam * det))
+        going = np.abs(new - xa).max(axis=0) >= 1e-15
+        x[:, active] = new
+        active = active[going]
+        if not len(active):
             break
-    # Converged iff X is orthogonal to rounding: check X X^T = I on every matrix.
-    m = np.moveaxis(x, 0, -1).reshape(c.shape)
-    err = np.abs(m @ np.swapaxes(m, -1, -2) - np.eye(3)).max(axis=(-2, -1))
-    return m, ok & (err < 1e-12)
+    # Converged iff X is orthogonal to rounding: X X^T = I, from the rows' inner products.
+    rows = x.reshape(3, 3, -1)
+    gram = np.einsum("ikn,jkn->ijn", rows, rows) - np.eye(3)[:, :, None]
+    return x, ok & (np.abs(gram).max(axis=(0, 1)) < 1e-12)
 
 
 def rotation_from_cross(c: np.ndarray, what: str | None = None) -> np.ndarray:

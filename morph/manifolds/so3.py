@@ -36,11 +36,26 @@ def matrix_to_quat(r: np.ndarray) -> np.ndarray:
 
     The four candidates (one per pivot: w, x, y or z largest) are formed for every matrix on
     component-major arrays and the chosen one picked by index: no boolean masks (three times
-    faster on large batches than selecting the matrices of each pivot).
+    faster on large batches than selecting the matrices of each pivot). Large batches go in
+    blocks of QUAT_BLOCK matrices, whose temporaries stay in cache (fresh megabyte-sized
+    temporaries cost more in page faults than the arithmetic).
     """
     r = np.asarray(r, dtype=float)
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = np.moveaxis(
-        r.reshape(r.shape[:-2] + (9,)), -1, 0)
+    flat = r.reshape(-1, 9)
+    out = np.empty((len(flat), 4))
+    for start in range(0, len(flat), QUAT_BLOCK):
+        part = slice(start, start + QUAT_BLOCK)
+        out[part] = _quat_block(np.ascontiguousarray(flat[part].T)).T
+    return out.reshape(r.shape[:-2] + (4,))
+
+
+#: Matrices per block of :func:`matrix_to_quat`.
+QUAT_BLOCK = 4096
+
+
+def _quat_block(x: np.ndarray) -> np.ndarray:
+    """:func:`matrix_to_quat` of the entries x (9, n) (row-major): components (4, n)."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = x
     tr = r00 + r11 + r22
     cand = np.empty((4, 4) + tr.shape)  # candidate, component (x, y, z, w), ...
     cand[0] = (1 + 2 * r00 - tr, r10 + r01, r20 + r02, r21 - r12)
@@ -49,9 +64,9 @@ def matrix_to_quat(r: np.ndarray) -> np.ndarray:
     cand[3] = (r21 - r12, r02 - r20, r10 - r01, 1 + tr)
     choice = np.argmax(np.stack([r00, r11, r22, tr]), axis=0)
     q = np.take_along_axis(cand, choice[None, None], axis=0)[0]
-    q /= np.sqrt(np.einsum("i...,i...->...", q, q))
+    q /= np.sqrt(np.einsum("ij,ij->j", q, q))
     q *= np.where(q[3] < 0, -1.0, 1.0)
-    return np.moveaxis(q, 0, -1)
+    return q
 
 
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:

@@ -182,10 +182,11 @@ class DeformationField:
         self.j0 = g0.transpose(1, 0, 2)
         # J0 S(t), directly from the control points J0 S_j (S symmetric: J0 D^T = J0 S R^T)
         self.stretched_reference = BernsteinCurve(stretch, left=self.j0)
-        # The same control points as (d + 1, 9, F) slabs, for the solve's right-hand sides.
+        # The same control points (raised to one degree: the same curve) as (d + 1, 9, F)
+        # slabs, for the solve's right-hand sides.
+        controls = self.stretched_reference.controls
         self._stretched_slabs = [
-            np.ascontiguousarray((self.j0 @ seg).reshape(len(seg), -1, 9).transpose(0, 2, 1))
-            for seg in stretch.segments]
+            np.ascontiguousarray(c.reshape(len(c), -1, 9).transpose(0, 2, 1)) for c in controls]
         # One pinned vertex per connected component (through the faces the solve uses: a
         # vertex with none is a component of its own), then each component follows its mean.
         self.labels = _components(n, faces[self.valid])
