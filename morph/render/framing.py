@@ -1,4 +1,5 @@
-r"""Framing: the camera (:class:`Camera`) and the steady view that fits every frame of a render.
+r"""Framing: the camera (:class:`Camera`), the steady view that fits every frame of a render,
+and the following view that fits each frame (:func:`follow_views`).
 
 For a view direction d (from the focal point towards the eye), screen axes r and u, and the
 half view angles h_v (vertical) and h_h = atan(tan h_v · aspect), a point p is inside the
@@ -8,12 +9,14 @@ picture, with a margin, when
 
 f = 1 - 2 · MARGIN, c the focal point and D the eye's distance. Each condition is linear in p,
 so over all points of all frames it needs only the support values s(w) = max_p p·w along eight
-directions w (± r, ± u, and d ± r / (f tan h_h), d ± u / (f tan h_v)): one (N × 3) @ (3 × 14)
-product per frame, with the box bounds in the same pass. The eye is at the smallest D that
-keeps every point in, D = max_w (s(w) - c·w), and the focal point c is the one that makes
-that D smallest (each pair of opposite conditions balanced, see ``_centre_and_distance``).
+directions w (± r, ± u, and d ± r / (f tan h_h), d ± u / (f tan h_v)): one (N × 3) @ (3 × 16)
+product per frame, with the box bounds (± x, ± y, ± z) and ± d in the same pass. The eye is at
+the smallest D that keeps every point in, D = max_w (s(w) - c·w), and the focal point c is
+the one that makes that D smallest (each pair of opposite conditions balanced, see
+``_centre_and_distance``).
 The silhouette of the whole morph then spans the picture's limiting dimension, less the
-margins, and nothing is ever clipped; ``zoom`` scales D from that fit.
+margins, and nothing is ever clipped; ``zoom`` scales D from that fit. The same fit per frame,
+smoothed without ever coming closer than a frame needs, is the following camera.
 """
 
 from __future__ import annotations

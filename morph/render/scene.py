@@ -1,9 +1,13 @@
 """Offscreen rendering of morphs with pyvista: the scene, the camera, the render loop.
 
-Frames are rendered with one steady camera, set once from the union of the bounds of every frame
-(nothing leaves the picture, no jitter), and streamed to a writer (:mod:`morph.render.writers`):
-memory does not depend on the number of frames, and the output is moved into place only when
-complete, so an error or an interrupt never leaves a partial file behind.
+A render makes two passes over its frames: the first gathers each frame's support values (the
+camera: one steady camera fitted to every frame, or a following one fitted to each and
+smoothed, :mod:`morph.render.framing`) and the range of a colour field
+(:mod:`morph.render.color_fields`); the second renders and streams the pictures to a writer
+(:mod:`morph.render.writers`). Frames are kept between the passes when they fit in
+FRAME_CACHE_BYTES, else evaluated again: memory does not depend on the number of frames, and
+the output is moved into place only when complete, so an error or an interrupt never leaves a
+partial file behind.
 """
 
 from __future__ import annotations
