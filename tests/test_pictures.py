@@ -399,3 +399,36 @@ def test_still_by_strain_shows_the_deformation_space_keeping_lengths(tmp_path, m
         tone[space] = np.abs(body[..., 2] - body[..., 0])[mesh].mean()
         assert (np.abs(np.diff(bar, axis=1)).sum(axis=-1) > 0).sum() > 20  # the bar's ramp
     assert tone["kendall"] > 2 * tone["deformation"], tone
+
+
+@pytest.mark.parametrize("color_by", ["speed", "strain"])
+def test_streamed_frames_give_the_same_pictures(tmp_path, monkeypatch, color_by):
+    """Beyond the frame cache the frames are evaluated again for the render pass (and the
+    speed's neighbours with them): the same camera path, scale and pictures."""
+    import morph.render.scene as scene
+
+    m = MeshMorph.from_files(example_keyframes("tube"))
+    blend = VertexBlend.from_files(example_keyframes("tube"), method="linear")
+    style = RenderStyle(size=(160, 80))
+    kept = render_morph(m, tmp_path / "kept", n_frames=21, compare=blend, color_by=color_by,
+                        style=style, quiet=True)
+    monkeypatch.setattr(scene, "FRAME_CACHE_BYTES", 0)
+    monkeypatch.setattr(scene, "FRAMING_CHUNK", 4)
+    streamed = render_morph(m, tmp_path / "streamed", n_frames=21, compare=blend,
+                            color_by=color_by, style=style, quiet=True)
+    assert kept.color_scale == streamed.color_scale
+    np.testing.assert_allclose(np.array(kept.views), np.array(streamed.views), rtol=1e-12)
+    for a, b in zip(sorted((tmp_path / "kept").glob("*.png")),
+                    sorted((tmp_path / "streamed").glob("*.png")), strict=True):
+        np.testing.assert_array_equal(iio.imread(a), iio.imread(b))
+
+
+def test_one_frame_and_explicit_cameras_are_steady(tmp_path):
+    m = MeshMorph.from_files(example_keyframes("tube"))
+    one = render_morph(m, tmp_path / "one", n_frames=1, color_by="speed",
+                       style=RenderStyle(size=(64, 48)), quiet=True)
+    assert one.n_frames == 1 and one.views == ()
+    fitted, _ = fit_view(m.frames(m.sample_times(4)), Camera(), 4 / 3)
+    fixed = render_morph(m, tmp_path / "fixed", n_frames=4, camera=fitted,
+                         style=RenderStyle(size=(64, 48)), quiet=True)
+    assert fixed.views == () and fixed.cameras[0] == tuple(map(tuple, fitted.position))
