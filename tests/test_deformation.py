@@ -305,3 +305,30 @@ def test_faces_that_collapse_in_a_keyframe_follow_their_neighbours(generated, no
         assert np.all(np.isfinite(frames))
         for j, key in enumerate(keys):
             assert rel(m.frame(m.times[j]), key * scale) <= 1e-9
+
+
+def test_stretch_curves_that_would_overshoot_stay_positive_definite():
+    """A strip squashed to 8% of its length and back, twice, with uneven times: the optimal
+    curve through the stretches overshoots (its control points have eigenvalues down to
+    about -9), so the knot velocities are shrunk until every control point is positive
+    definite; the curve then stays positive definite and still passes through the keyframes."""
+    from morph.curves import interpolate
+    from morph.manifolds import SPD, Power
+
+    xs = np.linspace(0, 4, 9)
+    v = np.array([[x, y, 0.0] for x in xs for y in (0.0, 1.0)])
+    faces = np.array([f for i in range(len(xs) - 1)
+                      for f in ([2 * i, 2 * i + 2, 2 * i + 1], [2 * i + 1, 2 * i + 2, 2 * i + 3])])
+    squash = (1.0, 0.08, 1.0, 0.08, 1.0)
+    times = [0, 0.1, 3, 3.1, 6]
+    stretches = np.stack([np.diag([s, 1.0, 1.0]) for s in squash])[:, None].repeat(len(faces), 1)
+    raw = interpolate(Power(SPD(3, metric="euclidean"), len(faces)), stretches, times=times)
+    assert min(np.linalg.eigvalsh(seg).min() for seg in raw.segments) < -1
+    m = MeshMorph([v * [s, 1, 1] for s in squash], faces, space="deformation", times=times,
+                  pose="fixed")
+    s = m.deformation.stretch_curve(np.linspace(0, 6, 601))
+    assert np.linalg.eigvalsh(s).min() > 0.05
+    # In the strip's plane the keyframes' stretches are diag(s, 1) (the third axis is the
+    # face frame's normal, scaled with the area).
+    at_knots = m.deformation.stretch_curve(np.array(times, float))[..., :2, :2]
+    np.testing.assert_allclose(at_knots, stretches[..., :2, :2], atol=1e-12)

@@ -103,7 +103,8 @@ class QuaternionCurve:
         self.slot = np.empty(len(curve.segments), dtype=int)  # position within its degree
         for d in np.unique(self.degrees):
             ids = np.flatnonzero(self.degrees == d)
-            q = matrix_to_quat(np.stack([curve.segments[i] for i in ids]))  # (S, d+1, .., 4)
+            # Segment by segment: no stacked copy of every control matrix.
+            q = np.stack([matrix_to_quat(curve.segments[i]) for i in ids])  # (S, d+1, .., 4)
             for j in range(1, d + 1):
                 flip = np.sum(q[:, j] * q[:, j - 1], axis=-1) < 0
                 q[:, j][flip] *= -1

@@ -77,6 +77,11 @@ def _keep_positive(curve: PiecewiseBezier, tol: float = 1e-12) -> PiecewiseBezie
             hangs.append((s, 1, s + 1 if s == 0 else s))
     if not hangs:
         return curve
+    # Usually every control point is positive definite already: one batched check.
+    inner = np.stack([curve.segments[s][c] for s, c, _ in hangs])
+    knots = np.stack([points[k] for _, _, k in hangs])
+    if positive_definite(inner, tol * np.abs(knots).max(axis=(-2, -1))).all():
+        return curve
     scale = np.ones(points.shape[:2])  # (knots, faces)
     segments = [seg.copy() for seg in curve.segments]
     for attempt in range(12):
