@@ -306,3 +306,20 @@ def test_positive_definite_by_minors_agrees_with_eigvalsh():
     c = rng.normal(size=(50, 4, 4))
     c = c @ np.swapaxes(c, -1, -2)
     np.testing.assert_array_equal(positive_definite(c, 0.5), np.linalg.eigvalsh(c)[:, 0] > 0.5)
+
+
+def test_closed_form_determinants_and_rotation_defects_match_numpy():
+    from morph.manifolds.so3 import det3, rotation_defects
+
+    rng = np.random.default_rng(5)
+    m = rng.normal(size=(3, 5000, 3, 3))  # more than one block, any matrices
+    np.testing.assert_allclose(det3(m), np.linalg.det(m), rtol=1e-12, atol=1e-12)
+    r = Rotation.random(5000, random_state=1).as_matrix()
+    r[0] = np.diag([1.0, 1, -1])
+    r[1] *= 1.001
+    err, det = rotation_defects(r)
+    np.testing.assert_allclose(err, np.linalg.norm(np.swapaxes(r, -1, -2) @ r - np.eye(3),
+                                                   axis=(-2, -1)), atol=1e-14)
+    np.testing.assert_allclose(det, np.linalg.det(r), atol=1e-14)
+    assert det[0] < 0 and err[1] > 1e-3 and err[2:].max() < 1e-14
+    assert det3(np.eye(3)).shape == ()

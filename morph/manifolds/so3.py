@@ -8,7 +8,8 @@ from ..errors import CutLocusError, NotOnManifoldError
 from .base import Manifold
 
 __all__ = ["SO3", "rotvec_to_matrix", "matrix_to_rotvec", "matrix_to_quat",
-           "quat_to_matrix", "quat_components_to_matrix"]
+           "quat_to_matrix", "quat_components_to_matrix", "rotation_defects",
+           "det3"]
 
 #: Rotations whose relative angle is closer than this to pi have no unique Log.
 HALF_TURN_TOL = 1e-9
@@ -67,6 +68,44 @@ def _quat_block(x: np.ndarray) -> np.ndarray:
     q /= np.sqrt(np.einsum("ij,ij->j", q, q))
     q *= np.where(q[3] < 0, -1.0, 1.0)
     return q
+
+
+def rotation_defects(r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """||R^T R - I||_F and det R of 3x3 matrices (..., 3, 3), in closed form on the nine
+    entries, in cache-sized blocks (as :func:`matrix_to_quat`): what a rotation check needs.
+
+    Returns
+    -------
+    err, det : ndarray, shape (...)
+    """
+    r = np.asarray(r, dtype=float)
+    flat = r.reshape(-1, 9)
+    err = np.empty(len(flat))
+    for start in range(0, len(flat), QUAT_BLOCK):
+        part = slice(start, start + QUAT_BLOCK)
+        x = np.ascontiguousarray(flat[part].T).reshape(3, 3, -1)  # rows i, columns j
+        gram = np.einsum("kin,kjn->ijn", x, x) - np.eye(3)[:, :, None]  # R^T R - I
+        err[part] = np.sqrt(np.einsum("ijn,ijn->n", gram, gram))
+    return err.reshape(r.shape[:-2]), det3(r)
+
+
+def det3(m: np.ndarray) -> np.ndarray:
+    """Determinants of 3x3 matrices (..., 3, 3) by the rule of Sarrus on the entries, in
+    cache-sized blocks: several times faster than LAPACK's per-matrix LU on large batches.
+
+    Examples
+    --------
+    >>> float(det3(np.diag([2.0, 3.0, 4.0])))
+    24.0
+    """
+    m = np.asarray(m, dtype=float)
+    flat = m.reshape(-1, 9)
+    out = np.empty(len(flat))
+    for start in range(0, len(flat), QUAT_BLOCK):
+        part = slice(start, start + QUAT_BLOCK)
+        a, b, c, d, e, f, g, h, i = np.ascontiguousarray(flat[part].T)
+        out[part] = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    return out.reshape(m.shape[:-2])
 
 
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:
@@ -175,12 +214,12 @@ class SO3(Manifold):
         (within 1e-8, ~1e-5 for float32 input, which is then re-orthonormalised) or a reflection."""
         tol = self._point_tol(x, POINT_TOL)
         x = self._check_shape(x, self.point_shape, name)
-        err = np.linalg.norm(np.swapaxes(x, -1, -2) @ x - np.eye(3), axis=(-2, -1))
+        err, det = rotation_defects(x)
         if np.any(err > tol):
             raise NotOnManifoldError(
                 f"`{name}` is not a rotation matrix: ||R^T R - I|| = {err.max():.3g}"
             )
-        if np.any(np.linalg.det(x) < 0):
+        if np.any(det < 0):
             raise NotOnManifoldError(f"`{name}` is a reflection (det = -1), not a rotation")
         if tol > POINT_TOL:
             u, _, vt = np.linalg.svd(x)

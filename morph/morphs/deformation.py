@@ -39,7 +39,7 @@ import numpy as np
 from ..curves import BernsteinCurve, PiecewiseBezier, QuaternionCurve, bernstein
 from ..errors import KeyframeError
 from ..manifolds import SO3, SPD, Euclidean, Power, rotation_from_cross
-from ..manifolds.so3 import matrix_to_rotvec
+from ..manifolds.so3 import det3, matrix_to_rotvec
 from ..manifolds.spd import positive_definite
 
 __all__ = ["DeformationField", "face_frames", "polar",
@@ -218,7 +218,7 @@ class DeformationField:
         more than MAX_DROPPED_AREA of the surface, that is an error naming the keyframes.
         """
         b0 = face_frames(keyframes[0], faces)
-        valid = np.abs(np.linalg.det(b0)) > 1e-12 * np.abs(b0).max() ** 3
+        valid = np.abs(det3(b0)) > 1e-12 * np.abs(b0).max() ** 3
         b0_inv = np.linalg.inv(np.where(valid[:, None, None], b0, np.eye(3)))
         d = face_frames(keyframes, faces) @ b0_inv
         d[:, ~valid] = np.eye(3)
@@ -230,7 +230,7 @@ class DeformationField:
         e = keyframes[:, faces[:, 1:]] - keyframes[:, faces[:, :1]]  # (K, F, 2, 3)
         areas = np.linalg.norm(np.cross(e[:, :, 0], e[:, :, 1]), axis=-1) / 2
         collapsed = (areas <= DEGENERATE_AREA * area) & valid
-        flipped = (np.linalg.det(d) <= 0) & ~collapsed  # (K, F)
+        flipped = (det3(d) <= 0) & ~collapsed  # (K, F)
         if area[collapsed.any(axis=0)].sum() > MAX_DROPPED_AREA * total:
             j = int(np.argmax(collapsed.sum(axis=1)))
             raise KeyframeError(
