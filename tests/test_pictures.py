@@ -432,3 +432,31 @@ def test_one_frame_and_explicit_cameras_are_steady(tmp_path):
     fixed = render_morph(m, tmp_path / "fixed", n_frames=4, camera=fitted,
                          style=RenderStyle(size=(64, 48)), quiet=True)
     assert fixed.views == () and fixed.cameras[0] == tuple(map(tuple, fitted.position))
+
+
+@pytest.mark.parametrize("color_by", ["strain", "speed", "distance"])
+def test_preview_colours_by_value_with_a_bar(color_by):
+    """``morph view --color-by``: the window's panels coloured on one scale from the samples
+    (the same values as a render's at the sample times), with a scalar bar."""
+    from morph.render.preview import Preview
+
+    keys = example_keyframes("limb")
+    morphs = [MeshMorph.from_files(keys, space="deformation"), MeshMorph.from_files(keys)]
+    p = Preview(morphs, n_frames=9, off_screen=True, color_by=color_by,
+                style=RenderStyle(size=(320, 160)))
+    try:
+        assert len(p.scene.plotter.scalar_bars) == 1
+        ts = p.times[3:6]
+        stacks = [m.frames(p.times) for m in morphs]
+        field = VertexField(color_by, morphs[0].keyframes, morphs[0].faces, morphs[0].times,
+                            False, p.fps, 2)
+        expect = field.values(p.times, np.arange(3, 6), lambda i: [x[i] for x in stacks], 9)
+        got = p.values_at(ts)
+        for e, g in zip(expect, got, strict=True):
+            np.testing.assert_allclose(g, e, rtol=1e-6, atol=1e-9)
+        p.set_time(2.5)
+        img = p.screenshot().astype(int)
+        mesh = np.abs(img - 255).sum(axis=-1) > 30
+        assert np.abs(img[..., 2] - img[..., 0])[mesh].max() > 40  # colours, not grey
+    finally:
+        p.close()

@@ -12,6 +12,7 @@ from ..morphs.base import MAX_FRAMES
 from ..morphs.blend import BLENDS
 from ..morphs.mesh_morph import SPACES
 from ..render import PLOT_KINDS
+from ..render.color_fields import COLOR_FIELDS
 from .analysis_commands import (
     cmd_examples,
     cmd_figures,
@@ -210,6 +211,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="frames per second when playing")
     g.add_argument("--size", type=parse_size, default=(960, 540), metavar="WxH",
                    help="window size")
+    g.add_argument("--color-by", choices=COLOR_FIELDS,
+                   help="colour by strain, speed or distance (see morph animate --help), on "
+                        "one scale from the --frames samples, with a colour bar")
+    g.add_argument("--cmap", metavar="NAME", help="matplotlib colour map for --color-by")
     add_look_options(p)
 
     p = add("procrustes", cmd_procrustes,

@@ -206,11 +206,16 @@ def cmd_view(args) -> int:
                          "morph animate instead")
     if names_landmark_files(args.keyframes):
         raise MorphError("morph view shows meshes; for landmark files use morph animate")
+    check_cmap_option(args)
+    if args.color_by == "distance" and not args.compare:
+        raise MorphError("--color-by distance: the distance is to the other panel's morph; "
+                         "give --compare")
     morph = build_morph(args)
     compare = build_compare(args, morph) if args.compare else None
     camera, style = camera_and_style(args)
     preview = Preview([morph] + ([compare] if compare is not None else []),
-                      n_frames=args.frames, fps=args.fps, camera=camera, style=style)
+                      n_frames=args.frames, fps=args.fps, camera=camera, style=style,
+                      color_by=args.color_by, cmap=args.cmap)
     try:
         preview.show()
     finally:

@@ -21,8 +21,9 @@ import numpy as np
 
 from ..errors import MorphError
 from ..morphs.base import KeyframeMorph
+from .color_fields import COLOR_BAR_BAND, VertexField
 from .framing import TITLE_BAND, Camera, fit_view
-from .plotter import Scene
+from .plotter import Scene, label_color
 from .scene import morph_label
 from .style import RenderStyle
 
@@ -109,6 +110,11 @@ class Preview:
     style : RenderStyle, optional
     off_screen : bool, default: False
         Render without a window (for tests and scripts): the callbacks work the same.
+    color_by : {"strain", "speed", "distance"}, optional
+        Colour by a per-vertex value (:mod:`morph.render.color_fields`), on one scale fixed
+        from the ``n_frames`` samples and shared by the panels, with a colour bar; the speed
+        is per second at ``fps`` over one pass of ``n_frames``.
+    cmap : str, optional
 
     Attributes
     ----------
@@ -121,7 +127,8 @@ class Preview:
 
     def __init__(self, morphs: Sequence[KeyframeMorph], *, n_frames: int = 96,
                  fps: float = 24.0, camera: Camera | None = None,
-                 style: RenderStyle | None = None, off_screen: bool = False):
+                 style: RenderStyle | None = None, off_screen: bool = False,
+                 color_by: str | None = None, cmap: str | None = None):
         problem = None if off_screen else display_problem()
         if problem is not None:
             raise MorphError(f"morph view needs a display: {problem}; write an animation with "
@@ -135,9 +142,23 @@ class Preview:
         used = np.unique(self.morphs[0].faces)
         w, h = style.size
         camera, bounds = fit_view((x for m in self.morphs for x in m.iter_frames(self.times)),
-                                  camera or Camera(), w / len(self.morphs) / h, used, TITLE_BAND)
+                                  camera or Camera(), w / len(self.morphs) / h, used, TITLE_BAND,
+                                  COLOR_BAR_BAND if color_by else 0.0)
+        self.field = None
+        if color_by is not None:
+            first = self.morphs[0]
+            self.field = VertexField(color_by, first.keyframes, first.faces, first.times,
+                                     first.closed, fps, len(self.morphs))
+            seen = np.concatenate([v.ravel() for v in self.values_at(self.times)])
+            style = dataclasses.replace(style, color_scale=self.field.scale(seen, cmap))
         self.scene = Scene(self.morphs[0].faces, self.morphs[0].n_vertices, len(self.morphs),
                            bounds, camera, style, off_screen=off_screen)
+        if self.field is not None:  # one bar for the panels' shared scale, in the last one
+            scale = style.color_scale
+            self.scene.plotter.subplot(0, len(self.morphs) - 1)
+            self.scene.plotter.add_scalar_bar(
+                title=scale.title, n_labels=3, fmt="%.3g", vertical=False, position_x=0.15,
+                position_y=0.02, width=0.7, height=0.08, color=label_color(style.background))
         self.off_screen = off_screen
         self.index, self.playing, self.t = 0, False, float(self.times[0])
         pl = self.scene.plotter
@@ -158,7 +179,40 @@ class Preview:
         t = float(np.clip(t, self.times[0], self.times[-1]))
         self.t = t
         self.index = int(np.argmin(np.abs(self.times - t)))
-        self.scene.update([m.frame(t) for m in self.morphs])
+        values = None
+        if self.field is not None:
+            values = [v[0] for v in self.values_at(np.array([t]))]
+        self.scene.update([m.frame(t) for m in self.morphs], values)
+
+    def values_at(self, ts: np.ndarray) -> list[np.ndarray]:
+        """The colour field at times ts, one (len(ts), N) array per panel (the speed by a
+        central difference of one frame step, at ``fps``)."""
+        step = float(self.times[1] - self.times[0]) if len(self.times) > 1 else 1.0
+        around = np.concatenate([ts - step, ts, ts + step])
+        lo, hi = float(self.times[0]), float(self.times[-1])
+        if not self.morphs[0].closed:
+            around = np.clip(around, lo, hi)
+        else:  # a loop: times wrap around its period
+            period = float(self.morphs[0].times[-1] - self.morphs[0].times[0])
+            around = lo + np.mod(around - lo, period)
+        stacks = [m.frames(around) for m in self.morphs]
+        n = len(ts)
+
+        def frames_at(index: np.ndarray) -> list[np.ndarray]:
+            return [x[index] for x in stacks]
+
+        # The field's own neighbours are rows 0..n-1 (before) and 2n..3n-1 (after): pass it
+        # the middle rows as the frames and the others as their neighbours.
+        if self.field.name == "speed":
+            out = []
+            for x in stacks:
+                d = x[2 * n :] - x[:n]
+                gap = np.maximum(around[2 * n :] - around[:n], 1e-300)
+                speed = np.sqrt(np.einsum("fij,fij->fi", d, d)) / gap[:, None]
+                speed *= step * self.fps * 100.0 / self.field.diagonal
+                out.append(speed)
+            return out
+        return self.field.values(around, np.arange(n, 2 * n), frames_at, 3 * n)
 
     def step(self, k: int) -> None:
         """Move k frames (wrapping around) and move the slider with it."""
