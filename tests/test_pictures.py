@@ -460,3 +460,20 @@ def test_preview_colours_by_value_with_a_bar(color_by):
         assert np.abs(img[..., 2] - img[..., 0])[mesh].max() > 40  # colours, not grey
     finally:
         p.close()
+
+
+def test_preview_speed_of_a_loop_wraps_around():
+    from morph.render.preview import Preview
+
+    keys = example_keyframes("starfish")
+    m = MeshMorph.from_files(keys, closed=True)
+    p = Preview([m], n_frames=12, off_screen=True, color_by="speed",
+                style=RenderStyle(size=(160, 120)))
+    try:
+        stack = m.frames(p.times)
+        field = VertexField("speed", m.keyframes, m.faces, m.times, True, p.fps, 1)
+        (expect,) = field.values(p.times, np.arange(12), lambda i: [stack[i]], 12)
+        (got,) = p.values_at(p.times)
+        np.testing.assert_allclose(got, expect, rtol=1e-6, atol=1e-9)
+    finally:
+        p.close()

@@ -199,6 +199,15 @@ class VertexField:
             out[:, self.with_edges] = np.where(most >= -least, most, least)
         return 100.0 * out
 
+    def speed(self, before: np.ndarray, after: np.ndarray, seconds: np.ndarray) -> np.ndarray:
+        """Each vertex's speed, % of the diagonal per second, between frames (f, N, 3) that
+        are ``seconds`` (f,) apart (0 where they are the same frame)."""
+        d = after - before
+        speed = np.sqrt(np.einsum("fij,fij->fi", d, d))
+        seconds = np.asarray(seconds, dtype=float)
+        return np.where(seconds[:, None] > 0, 100.0 / self.diagonal * speed
+                        / np.maximum(seconds, 1e-300)[:, None], 0.0)
+
     def values(self, ts: np.ndarray, index: np.ndarray, frames_at: Callable[[np.ndarray],
                Sequence[np.ndarray]], count: int) -> list[np.ndarray]:
         """The field at the frames ``index`` (consecutive sample numbers of ``count``), one
@@ -224,15 +233,9 @@ class VertexField:
                 before, after = np.maximum(before, 0), np.minimum(after, count - 1)
                 steps = (after - before).astype(float)
             halo = np.concatenate([before, after])
-            stacks = frames_at(halo)
-            out = []
-            for x in stacks:
-                d = x[len(index):] - x[: len(index)]
-                speed = np.sqrt(np.einsum("fij,fij->fi", d, d))
-                speed *= self.fps / np.maximum(steps, 1.0)[:, None]
-                speed[steps == 0] = 0.0
-                out.append((100.0 / self.diagonal * speed).astype(np.float32))
-            return out
+            seconds = steps / self.fps
+            return [self.speed(x[: len(index)], x[len(index):], seconds).astype(np.float32)
+                    for x in frames_at(halo)]
         stacks = frames_at(index)
         if self.name == "strain":
             return [self.strain(ts[index], x).astype(np.float32) for x in stacks]

@@ -192,9 +192,11 @@ class Preview:
         lo, hi = float(self.times[0]), float(self.times[-1])
         if not self.morphs[0].closed:
             around = np.clip(around, lo, hi)
+            gap = around[2 * len(ts) :] - around[: len(ts)]
         else:  # a loop: times wrap around its period
             period = float(self.morphs[0].times[-1] - self.morphs[0].times[0])
             around = lo + np.mod(around - lo, period)
+            gap = np.full(len(ts), 2 * step)
         stacks = [m.frames(around) for m in self.morphs]
         n = len(ts)
 
@@ -203,15 +205,9 @@ class Preview:
 
         # The field's own neighbours are rows 0..n-1 (before) and 2n..3n-1 (after): pass it
         # the middle rows as the frames and the others as their neighbours.
-        if self.field.name == "speed":
-            out = []
-            for x in stacks:
-                d = x[2 * n :] - x[:n]
-                gap = np.maximum(around[2 * n :] - around[:n], 1e-300)
-                speed = np.sqrt(np.einsum("fij,fij->fi", d, d)) / gap[:, None]
-                speed *= step * self.fps * 100.0 / self.field.diagonal
-                out.append(speed)
-            return out
+        if self.field.name == "speed":  # morph time to seconds: a step is one frame
+            seconds = gap / (step * self.fps)
+            return [self.field.speed(x[:n], x[2 * n :], seconds) for x in stacks]
         return self.field.values(around, np.arange(n, 2 * n), frames_at, 3 * n)
 
     def step(self, k: int) -> None:
