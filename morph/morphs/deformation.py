@@ -246,15 +246,19 @@ class DeformationField:
         d[:, ~valid] = np.eye(3)
         rotations, stretches = polar(d)
         nxt = np.roll(rotations, -1, axis=0) if closed else rotations[1:]
-        rel = np.swapaxes(rotations[: len(nxt)], -1, -2) @ nxt
-        angle = np.linalg.norm(matrix_to_rotvec(rel), axis=-1)  # (pairs, F)
-        turning = angle > HALF_TURN_LIMIT
+        # The turn between consecutive rotations from tr(R_k^T R_k+1) = 1 + 2 cos(angle), the
+        # sum of the entrywise products: no product of matrices. (Only compared with a limit
+        # far from 0, where the cosine is well conditioned.)
+        cos = (np.einsum("kfij,kfij->kf", rotations[: len(nxt)], nxt) - 1) / 2  # (pairs, F)
+        turning = cos < np.cos(HALF_TURN_LIMIT)
         if area[turning.any(axis=0)].sum() > MAX_DROPPED_AREA * total:
             j = int(np.argmax(turning.sum(axis=1)))
+            rel = np.swapaxes(rotations[j], -1, -2) @ nxt[j]
+            angle = np.linalg.norm(matrix_to_rotvec(rel), axis=-1)
             raise KeyframeError(
                 f"between {_label(labels, j)} and {_label(labels, (j + 1) % len(keyframes))}, "
                 f"{int(turning[j].sum())} faces turn by nearly a half-turn "
-                f"({np.degrees(angle[j].max()):.0f}°), where the direction of turning is "
+                f"({np.degrees(angle.max()):.0f}°), where the direction of turning is "
                 "ambiguous; add a keyframe in between")
         valid &= ~turning.any(axis=0)
         rotations[:, ~valid] = np.eye(3)
