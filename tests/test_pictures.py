@@ -136,6 +136,8 @@ def test_scale_range_and_colours():
     still = VertexField("speed", np.stack([TRIANGLE] * 2), ONE_FACE, np.array([0.0, 1]),
                         False, 24.0, 1).scale(np.zeros(10))
     assert (still.lo, still.hi, still.cmap) == (0.0, 1.0, "viridis")
+    noise = field.scale(np.array([3e-11, -2e-11]))  # frames on the keyframes: rounding only
+    assert noise.hi == 1e-6 and np.all(noise.rgb([3e-11]) == noise.rgb([0.0]))
     s = ColorScale("viridis", 0.0, 2.0)
     import matplotlib
 

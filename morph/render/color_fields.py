@@ -44,6 +44,8 @@ FIELD_TITLES = {"strain": "strain (%)", "speed": "speed (% of diagonal / s)",
                 "distance": "distance (% of diagonal)"}
 #: The colour scale ends at this percentile of the values over the whole animation.
 RANGE_PERCENTILE = 99.0
+#: ... and reaches at least this far (in the fields' units, %): rounding noise stays neutral.
+RANGE_FLOOR = 1e-6
 #: The fraction of the picture's height kept free at the bottom for the colour bar.
 COLOR_BAR_BAND = 0.13
 
@@ -247,11 +249,14 @@ class VertexField:
         """The colour scale for the values ``seen`` (all of them, or an even subsample): up to
         their :data:`RANGE_PERCENTILE`-th percentile (of the magnitudes, symmetric about 0,
         for the strain; from 0 for the others), so that a few extreme vertices do not wash
-        out the rest; values beyond are drawn at the ends."""
+        out the rest, and at least to RANGE_FLOOR; values beyond are drawn at the ends."""
         seen = np.abs(seen) if self.name == "strain" else np.asarray(seen)
         top = float(np.percentile(seen, RANGE_PERCENTILE)) if seen.size else 0.0
         if not top > 0:  # nothing moves (or everything at the ends): the largest, or 1
             top = float(seen.max()) if seen.size and seen.max() > 0 else 1.0
+        # Values at rounding level (frames on the keyframes: strain ~1e-11 %) are drawn as
+        # the zero they are, not stretched over the whole map.
+        top = max(top, RANGE_FLOOR)
         return ColorScale(cmap or DEFAULT_CMAPS[self.name], -top if self.name == "strain"
                           else 0.0, top, self.title)
 
