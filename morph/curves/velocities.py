@@ -24,7 +24,7 @@ from .bezier import bernstein_gram
 
 __all__ = ["KnotVelocities", "VELOCITY_BUILDERS", "spline_slope_weights", "chords",
            "developed_velocities", "development_counts", "DEVELOPMENT_TOL",
-           "developed_coordinates",
+           "developed_coordinates", "composed_frames",
            "default_directions", "alpha_coefficients",
            "segment_energy_terms", "along_tangent"]
 
@@ -113,13 +113,22 @@ def developed_coordinates(manifold: Manifold, p: np.ndarray, closed: bool) -> np
     fwd, bwd = chords(manifold, p, closed)
     g = fwd[: n - 1]
     if manifold.has_transport_matrices:
-        steps = manifold.transport_matrices(p[1:], bwd[1:])
-        frame = np.broadcast_to(np.eye(fwd.shape[-1]), steps.shape[1:]).copy()
-        g = g.copy()
-        for m in range(1, n - 1):
-            frame = frame @ steps[m - 1]
-            g[m] = (frame @ fwd[m][..., None])[..., 0]
+        # g_m = F_m Delta_m, one frame at a time (K frames of F faces would not fit).
+        steps = manifold.transport_matrices(p[1 : n - 1], bwd[1 : n - 1])
+        g = np.stack([(frame @ chord[..., None])[..., 0]
+                      for frame, chord in zip(composed_frames(steps), g, strict=True)])
     return np.concatenate([np.zeros((1,) + fwd.shape[1:]), np.cumsum(g, axis=0)])
+
+
+def composed_frames(steps: np.ndarray):
+    """The frames F_0 = I, F_{m+1} = F_m T_m of transport matrices ``steps`` (M, ..., d, d),
+    one at a time (M + 1 of them): F_m carries T_{p_m}M into the first point's tangent space
+    along the polygon (see :func:`_develop_framed`)."""
+    frame = np.broadcast_to(np.eye(steps.shape[-1]), steps.shape[1:]).copy()
+    yield frame
+    for step in steps:
+        frame = frame @ step
+        yield frame
 
 
 def development_counts(wts: np.ndarray, lengths: np.ndarray, closed: bool,
@@ -258,11 +267,7 @@ def _develop_framed(manifold: Manifold, fwd: np.ndarray, bwd: np.ndarray, wts: n
         frames = None
         if matrices is not None:
             # T_k = transport p_{k+1} -> p_k, in the direction Log_{p_{k+1}} p_k
-            steps = matrices(pos[:-1] % n)
-            frames = np.empty((len(pos),) + tshape + (tshape[-1],))
-            frames[0] = np.eye(tshape[-1])
-            for m in range(len(pos) - 1):
-                frames[m + 1] = frames[m] @ steps[m]
+            frames = np.stack(list(composed_frames(matrices(pos[:-1] % n))))
             g = (frames[:-1] @ g[..., None])[..., 0]
         running = np.concatenate([np.zeros((1, size)), np.cumsum(g.reshape(len(g), size),
                                                                   axis=0)])
