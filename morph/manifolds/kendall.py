@@ -7,6 +7,7 @@ import numpy as np
 from ..errors import CutLocusError, InvalidInputError, NotOnManifoldError, SingularShapeError
 from ..types import ArrayLike
 from .base import Manifold, sinc
+from .so3 import blockwise, det_of_entries
 
 __all__ = ["KendallShapes", "weighted_kabsch", "kabsch_from_cross", "rotation_from_cross"]
 
@@ -84,16 +85,9 @@ def _newton_polar3(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Reference: N. J. Higham, *Computing the polar decomposition, with applications*, SIAM J.
     Sci. Stat. Comput. 7 (1986); *Functions of Matrices*, SIAM 2008, section 8.6.
     """
-    flat = c.reshape(-1, 9)
-    out = np.empty_like(flat)
-    ok = np.empty(len(flat), dtype=bool)
-    # In blocks that stay in cache: on whole batches every temporary is a fresh allocation of
-    # megabytes, and the page faults cost more than the arithmetic.
-    for start in range(0, len(flat), NEWTON_BLOCK):
-        part = slice(start, start + NEWTON_BLOCK)
-        x, ok[part] = _newton_block(np.ascontiguousarray(flat[part].T))
-        out[part] = x.T
-    return out.reshape(c.shape), ok.reshape(c.shape[:-2])
+    # In blocks that stay in cache (see so3.blockwise).
+    entries, ok = blockwise(c, _newton_block, NEWTON_BLOCK)
+    return entries.reshape(c.shape), ok
 
 
 #: Matrices per block of the Newton iteration (its nine rows of temporaries fit in cache).
@@ -106,8 +100,7 @@ def _newton_block(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     norm = np.sqrt(np.einsum("ij,ij->j", x, x))
     ok = norm > 0
     x = x / np.where(ok, norm, 1.0)
-    a, b, cc, d, e, f, g, h, i = x
-    ok &= a * (e * i - f * h) - b * (d * i - f * g) + cc * (d * h - e * g) > NEWTON_MIN_DET
+    ok &= det_of_entries(x) > NEWTON_MIN_DET
     x = np.where(ok, x, np.eye(3).reshape(9, 1))
     # Each matrix stops once its own step is at rounding level: the iteration converges
     # quadratically, and most matrices are done iterations before the slowest.

@@ -9,7 +9,7 @@ from .base import Manifold
 
 __all__ = ["SO3", "rotvec_to_matrix", "matrix_to_rotvec", "matrix_to_quat",
            "quat_to_matrix", "quat_components_to_matrix", "rotation_defects",
-           "det3"]
+           "det3", "det_of_entries", "blockwise", "BLOCK"]
 
 #: Rotations whose relative angle is closer than this to pi have no unique Log.
 HALF_TURN_TOL = 1e-9
@@ -32,26 +32,53 @@ def rotvec_to_matrix(w: np.ndarray) -> np.ndarray:
     return Rotation.from_rotvec(flat).as_matrix().reshape(w.shape[:-1] + (3, 3))
 
 
+#: Matrices per block of the closed forms on batches of 3x3 matrices (:func:`blockwise`):
+#: their rows of temporaries stay in cache (fresh megabyte-sized temporaries cost more in
+#: page faults than the arithmetic).
+BLOCK = 4096
+
+
+def blockwise(m: np.ndarray, func, block: int = BLOCK):
+    """``func`` on cache-sized blocks of 3x3 matrices m (..., 3, 3), each block given as its
+    entries x (9, b), row-major: ``func`` returns an array, or a tuple of arrays, whose last
+    axis runs over the block's matrices. Returned with the batch shape in front, (..., *rest).
+
+    Examples
+    --------
+    >>> blockwise(np.eye(3)[None].repeat(2, 0), lambda x: x[0] + x[4]).tolist()
+    [2.0, 2.0]
+    """
+    m = np.asarray(m, dtype=float)
+    flat = m.reshape(-1, 9)
+    outs, single = None, True
+    for start in range(0, max(len(flat), 1), block):  # once at least: the shapes of none
+        got = func(np.ascontiguousarray(flat[start : start + block].T))
+        single = not isinstance(got, tuple)
+        got = (got,) if single else got
+        if outs is None:
+            outs = [np.empty((len(flat),) + g.shape[:-1], g.dtype) for g in got]
+        for out, g in zip(outs, got, strict=True):
+            out[start : start + block] = np.moveaxis(g, -1, 0)
+    shaped = tuple(out.reshape(m.shape[:-2] + out.shape[1:]) for out in outs)
+    return shaped[0] if single else shaped
+
+
+def det_of_entries(x: np.ndarray) -> np.ndarray:
+    """Determinants (n,) of 3x3 matrices given by their entries x (9, n), row-major (the rule
+    of Sarrus)."""
+    a, b, c, d, e, f, g, h, i = x
+    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+
+
 def matrix_to_quat(r: np.ndarray) -> np.ndarray:
     """Shepperd's method: quaternions (x, y, z, w) with w >= 0, from the largest pivot.
 
     The four candidates (one per pivot: w, x, y or z largest) are formed for every matrix on
     component-major arrays and the chosen one picked by index: no boolean masks (three times
-    faster on large batches than selecting the matrices of each pivot). Large batches go in
-    blocks of QUAT_BLOCK matrices, whose temporaries stay in cache (fresh megabyte-sized
-    temporaries cost more in page faults than the arithmetic).
+    faster on large batches than selecting the matrices of each pivot); in cache-sized blocks
+    (:func:`blockwise`).
     """
-    r = np.asarray(r, dtype=float)
-    flat = r.reshape(-1, 9)
-    out = np.empty((len(flat), 4))
-    for start in range(0, len(flat), QUAT_BLOCK):
-        part = slice(start, start + QUAT_BLOCK)
-        out[part] = _quat_block(np.ascontiguousarray(flat[part].T)).T
-    return out.reshape(r.shape[:-2] + (4,))
-
-
-#: Matrices per block of :func:`matrix_to_quat`.
-QUAT_BLOCK = 4096
+    return blockwise(r, _quat_block)
 
 
 def _quat_block(x: np.ndarray) -> np.ndarray:
@@ -72,40 +99,33 @@ def _quat_block(x: np.ndarray) -> np.ndarray:
 
 def rotation_defects(r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """||R^T R - I||_F and det R of 3x3 matrices (..., 3, 3), in closed form on the nine
-    entries, in cache-sized blocks (as :func:`matrix_to_quat`): what a rotation check needs.
+    entries, in one pass of cache-sized blocks (:func:`blockwise`): what a rotation check
+    needs.
 
     Returns
     -------
     err, det : ndarray, shape (...)
     """
-    r = np.asarray(r, dtype=float)
-    flat = r.reshape(-1, 9)
-    err = np.empty(len(flat))
-    for start in range(0, len(flat), QUAT_BLOCK):
-        part = slice(start, start + QUAT_BLOCK)
-        x = np.ascontiguousarray(flat[part].T).reshape(3, 3, -1)  # rows i, columns j
-        gram = np.einsum("kin,kjn->ijn", x, x) - np.eye(3)[:, :, None]  # R^T R - I
-        err[part] = np.sqrt(np.einsum("ijn,ijn->n", gram, gram))
-    return err.reshape(r.shape[:-2]), det3(r)
+    return blockwise(r, _defects_block)
+
+
+def _defects_block(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    rows = x.reshape(3, 3, -1)  # rows i, columns j
+    gram = np.einsum("kin,kjn->ijn", rows, rows) - np.eye(3)[:, :, None]  # R^T R - I
+    return np.sqrt(np.einsum("ijn,ijn->n", gram, gram)), det_of_entries(x)
 
 
 def det3(m: np.ndarray) -> np.ndarray:
     """Determinants of 3x3 matrices (..., 3, 3) by the rule of Sarrus on the entries, in
-    cache-sized blocks: several times faster than LAPACK's per-matrix LU on large batches.
+    cache-sized blocks (:func:`blockwise`): several times faster than LAPACK's per-matrix LU
+    on large batches.
 
     Examples
     --------
     >>> float(det3(np.diag([2.0, 3.0, 4.0])))
     24.0
     """
-    m = np.asarray(m, dtype=float)
-    flat = m.reshape(-1, 9)
-    out = np.empty(len(flat))
-    for start in range(0, len(flat), QUAT_BLOCK):
-        part = slice(start, start + QUAT_BLOCK)
-        a, b, c, d, e, f, g, h, i = np.ascontiguousarray(flat[part].T)
-        out[part] = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-    return out.reshape(m.shape[:-2])
+    return blockwise(m, det_of_entries)
 
 
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:
