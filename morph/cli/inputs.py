@@ -53,10 +53,9 @@ def build_compare(args, morph):
         return VertexBlend(list(keyframes), morph.faces, times=morph.times,
                            method=args.compare, closed=morph.closed)
     method = args.method if args.method not in BLENDS else "optimal"
-    tension = {} if args.tension is None else {"tension": args.tension}
     return MeshMorph(list(morph.keyframes), morph.faces, times=morph.times, method=method,
                      closed=morph.closed, weights=args.weights, pose=args.pose,
-                     space=args.compare, **tension)
+                     space=args.compare, **tension_option(args))
 
 
 def expand_folders(args) -> None:
@@ -124,6 +123,11 @@ def keyframe_inputs(paths, shape_keys=None) -> tuple[list, np.ndarray | None, li
     return paths, None, [Path(p).name for p in paths]
 
 
+def tension_option(args) -> dict:
+    """``--tension`` as a keyword, when given (each morph class has its own default)."""
+    return {} if args.tension is None else {"tension": args.tension}
+
+
 def reader_options(args) -> dict:
     """The landmark reader's options given on the command line."""
     return {"negative_missing": args.negative_missing, "curves": args.curves,
@@ -140,10 +144,9 @@ def build_morph(args, keyframes=None):
         raise MorphError(
             f"--times: {len(args.times)} values for {len(items)} keyframes, expected "
             f"{expected}{' (with --closed, one more: the time of return)' if args.closed else ''}")
-    tension = {} if args.tension is None else {"tension": args.tension}
     morph = morph_between(items, faces, times=args.times, method=args.method,
                           closed=args.closed, weights=args.weights, pose=args.pose,
-                          space=args.space, **tension)
+                          space=args.space, **tension_option(args))
     # Outputs never overwrite the files named on the command line (shape keys included).
     morph.source_paths = tuple(Path(p) for p in keyframes)
     return morph
@@ -188,10 +191,14 @@ def camera_and_style(args, labels: tuple[str, ...] = ()):
     return camera, style
 
 
-def check_cmap_option(args) -> None:
-    """``--cmap``: a matplotlib colour map, and only with ``--color-by``."""
+def check_color_options(args) -> None:
+    """``--cmap``: a matplotlib colour map, and only with ``--color-by``; ``--color-by
+    distance`` only with ``--compare`` (animate, still and view)."""
     from ..render.color_fields import check_cmap
 
+    if args.color_by == "distance" and not getattr(args, "compare", None):
+        raise MorphError("--color-by distance: the distance is to the other panel's morph; "
+                         "give --compare")
     if args.cmap is None:
         return
     if args.color_by is None:
@@ -210,10 +217,7 @@ def picture_options(args) -> dict:
     if args.transparent and output_kind(args.output) != "png":
         raise MorphError(f"--transparent: {args.output} is not PNG output; GIF and MP4 have no "
                          "transparency (write a folder of PNGs)")
-    check_cmap_option(args)
-    if args.color_by == "distance" and not args.compare:
-        raise MorphError("--color-by distance: the distance is to the other panel's morph; "
-                         "give --compare")
+    check_color_options(args)
     return {"framing": "steady" if args.camera_position else args.camera,
             "color_by": args.color_by, "cmap": args.cmap}
 

@@ -243,21 +243,25 @@ def add_render_options(p: argparse.ArgumentParser) -> None:
 def add_picture_options(p: argparse.ArgumentParser) -> None:
     """What an animation's pictures show: colours by value, the camera, transparency."""
     v = p.add_argument_group("colours and camera")
-    v.add_argument("--color-by", choices=COLOR_FIELDS,
-                   help="colour by a per-vertex value on one scale for the whole animation "
-                        "and both panels, with a colour bar: strain (largest relative change "
-                        "of the edges around a vertex against the keyframes' own lengths "
-                        "blended in time, %%), speed (%% of the diagonal per second) or "
-                        "distance (to the other panel's morph, %% of the diagonal; needs "
-                        "--compare)")
-    v.add_argument("--cmap", metavar="NAME",
-                   help="matplotlib colour map for --color-by (default: coolwarm for strain, "
-                        "viridis otherwise)")
+    add_color_options(v, COLOR_FIELDS,
+                      "colour by a per-vertex value on one scale for the whole animation and "
+                      "both panels, with a colour bar: strain (largest relative change of the "
+                      "edges around a vertex against the keyframes' own lengths blended in "
+                      "time, %%), speed (%% of the diagonal per second) or distance (to the "
+                      "other panel's morph, %% of the diagonal; needs --compare)",
+                      "(default: coolwarm for strain, viridis otherwise)")
     v.add_argument("--camera", default=FRAMINGS[0], choices=FRAMINGS,
                    help="follow: fitted to each frame and smoothed (the subject fills the "
                         "picture); steady: one camera fitted to every frame (the motion "
                         "shows against a still view)")
     add_transparent_option(v)
+
+
+def add_color_options(g, fields: tuple[str, ...], what: str, default_cmap: str) -> None:
+    """``--color-by`` (one of ``fields``) and ``--cmap``, for animate, still and view."""
+    g.add_argument("--color-by", choices=fields, help=what)
+    g.add_argument("--cmap", metavar="NAME",
+                   help=f"matplotlib colour map for --color-by {default_cmap}")
 
 
 def add_transparent_option(g) -> None:

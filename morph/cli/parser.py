@@ -25,6 +25,7 @@ from .export_command import cmd_export
 from .options import (
     Formatter,
     Parser,
+    add_color_options,
     add_force_option,
     add_group_options,
     add_landmark_file_options,
@@ -189,12 +190,10 @@ def build_parser() -> argparse.ArgumentParser:
     add_morph_options(p)
     add_look_options(p)
     g = p.add_argument_group("picture")
-    g.add_argument("--color-by", choices=("strain",),
-                   help="colour by strain: each vertex's largest relative change of edge "
-                        "length against the keyframes' own lengths blended in time (%%), with "
-                        "a colour bar (speed and distance: morph animate)")
-    g.add_argument("--cmap", metavar="NAME",
-                   help="matplotlib colour map for --color-by (default: coolwarm)")
+    add_color_options(g, ("strain",),
+                      "colour by strain: each vertex's largest relative change of edge length "
+                      "against the keyframes' own lengths blended in time (%%), with a colour "
+                      "bar (speed and distance: morph animate)", "(default: coolwarm)")
     add_transparent_option(g)
 
     p = add("view", cmd_view, "open an interactive preview: a time slider, play/pause "
@@ -211,10 +210,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="frames per second when playing")
     g.add_argument("--size", type=parse_size, default=(960, 540), metavar="WxH",
                    help="window size")
-    g.add_argument("--color-by", choices=COLOR_FIELDS,
-                   help="colour by strain, speed or distance (see morph animate --help), on "
-                        "one scale from the --frames samples, with a colour bar")
-    g.add_argument("--cmap", metavar="NAME", help="matplotlib colour map for --color-by")
+    add_color_options(g, COLOR_FIELDS,
+                      "colour by strain, speed or distance (see morph animate --help), on one "
+                      "scale from the --frames samples, with a colour bar",
+                      "(default: coolwarm for strain, viridis otherwise)")
     add_look_options(p)
 
     p = add("procrustes", cmd_procrustes,

@@ -15,7 +15,7 @@ from .inputs import (
     build_compare,
     build_morph,
     camera_and_style,
-    check_cmap_option,
+    check_color_options,
     frame_count,
     keyframe_count,
     keyframe_inputs,
@@ -206,10 +206,7 @@ def cmd_view(args) -> int:
                          "morph animate instead")
     if names_landmark_files(args.keyframes):
         raise MorphError("morph view shows meshes; for landmark files use morph animate")
-    check_cmap_option(args)
-    if args.color_by == "distance" and not args.compare:
-        raise MorphError("--color-by distance: the distance is to the other panel's morph; "
-                         "give --compare")
+    check_color_options(args)
     morph = build_morph(args)
     compare = build_compare(args, morph) if args.compare else None
     camera, style = camera_and_style(args)
@@ -251,7 +248,7 @@ def cmd_still(args) -> int:
 
     if args.output.suffix.lower() != ".png":
         raise MorphError(f"{args.output}: a still is written as .png")
-    check_cmap_option(args)
+    check_color_options(args)
     if names_landmark_files(args.keyframes):
         raise MorphError("still: renders meshes; for landmark files use morph plot or "
                          "morph animate")
