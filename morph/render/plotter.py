@@ -90,12 +90,9 @@ class Scene:
                 mesh = self._add_landmarks(n_vertices, cells, style, w / panels)
             else:
                 mesh = pv.PolyData(np.zeros((n_vertices, 3)), cells)
-                colors = {"color": style.color}
+                colors = self._colors(mesh, style)
                 if self.scale is not None:
-                    mesh.point_data["values"] = np.zeros(n_vertices)
-                    colors = {"scalars": "values", "cmap": self.scale.cmap,
-                              "clim": (self.scale.lo, self.scale.hi),
-                              "show_scalar_bar": False, "interpolate_before_map": True}
+                    colors["interpolate_before_map"] = True  # colours across faces, not RGB
                 actor = self.plotter.add_mesh(mesh, smooth_shading=False,
                                               show_edges=style.edges, specular=0.3,
                                               specular_power=20, reset_camera=False, **colors)
@@ -108,6 +105,15 @@ class Scene:
             self._set_view(position)
             self.meshes.append(mesh)
         self.camera_position = position
+
+    def _colors(self, mesh, style: RenderStyle) -> dict:
+        """add_mesh's colour options: the style's colour, or (with a colour scale) the mesh's
+        "values" through the scale's map and fixed range."""
+        if self.scale is None:
+            return {"color": style.color}
+        mesh.point_data["values"] = np.zeros(mesh.n_points)
+        return {"scalars": "values", "cmap": self.scale.cmap,
+                "clim": (self.scale.lo, self.scale.hi), "show_scalar_bar": False}
 
     def _set_view(self, position) -> None:
         """Put the active panel's camera at ``position``, with near and far planes from the
@@ -182,13 +188,9 @@ class Scene:
             lines = self.plotter.add_mesh(mesh, color="#555555",
                                           line_width=max(1.0, width / 320), reset_camera=False)
             lines.mapper.scalar_visibility = False  # grey, whatever the points' values
-        colors = {"color": style.color}
-        if self.scale is not None:
-            mesh.point_data["values"] = np.zeros(n)
-            colors = {"scalars": "values", "cmap": self.scale.cmap,
-                      "clim": (self.scale.lo, self.scale.hi), "show_scalar_bar": False}
         self.plotter.add_mesh(mesh, style="points", render_points_as_spheres=True,
-                              point_size=max(5.0, width / 45), reset_camera=False, **colors)
+                              point_size=max(5.0, width / 45), reset_camera=False,
+                              **self._colors(mesh, style))
         return mesh
 
     def update(self, points: Sequence[np.ndarray], values: Sequence[np.ndarray] | None = None,

@@ -187,28 +187,25 @@ class Preview:
     def values_at(self, ts: np.ndarray) -> list[np.ndarray]:
         """The colour field at times ts, one (len(ts), N) array per panel (the speed by a
         central difference of one frame step, at ``fps``)."""
+        ts = np.asarray(ts, dtype=float)
+        if self.field.name != "speed":  # the frames at ts themselves
+            stacks = [m.frames(ts) for m in self.morphs]
+            return self.field.values(ts, np.arange(len(ts)), lambda i: [x[i] for x in stacks],
+                                     len(ts))
         step = float(self.times[1] - self.times[0]) if len(self.times) > 1 else 1.0
-        around = np.concatenate([ts - step, ts, ts + step])
+        around = np.concatenate([ts - step, ts + step])
         lo, hi = float(self.times[0]), float(self.times[-1])
         if not self.morphs[0].closed:
             around = np.clip(around, lo, hi)
-            gap = around[2 * len(ts) :] - around[: len(ts)]
+            gap = around[len(ts) :] - around[: len(ts)]
         else:  # a loop: times wrap around its period
             period = float(self.morphs[0].times[-1] - self.morphs[0].times[0])
             around = lo + np.mod(around - lo, period)
             gap = np.full(len(ts), 2 * step)
-        stacks = [m.frames(around) for m in self.morphs]
+        seconds = gap / (step * self.fps)  # morph time to seconds: a step is one frame
         n = len(ts)
-
-        def frames_at(index: np.ndarray) -> list[np.ndarray]:
-            return [x[index] for x in stacks]
-
-        # The field's own neighbours are rows 0..n-1 (before) and 2n..3n-1 (after): pass it
-        # the middle rows as the frames and the others as their neighbours.
-        if self.field.name == "speed":  # morph time to seconds: a step is one frame
-            seconds = gap / (step * self.fps)
-            return [self.field.speed(x[:n], x[2 * n :], seconds) for x in stacks]
-        return self.field.values(around, np.arange(n, 2 * n), frames_at, 3 * n)
+        return [self.field.speed(x[:n], x[n:], seconds)
+                for x in (m.frames(around) for m in self.morphs)]
 
     def step(self, k: int) -> None:
         """Move k frames (wrapping around) and move the slider with it."""

@@ -174,6 +174,11 @@ def _check_transparent(out, style: RenderStyle) -> None:
                                 "PNGs or a still); GIF and MP4 have no alpha channel")
 
 
+def _check_values(values, style: RenderStyle) -> None:
+    if (values is None) != (style.color_scale is None):
+        raise InvalidInputError("colours by value need both `values` and `style.color_scale`")
+
+
 def _open(out, fps: float, style: RenderStyle, inputs: Iterable, force: bool):
     """The writer for ``out`` (a path, or a writer already open), with the checks that need
     no work: the output type, the frame rate, even sizes for MP4."""
@@ -255,9 +260,7 @@ def render_frames(
     RenderInfo
     """
     camera, style = camera or Camera(), style or RenderStyle()
-    if (values is None) != (style.color_scale is None):
-        raise InvalidInputError("colours by value need both `values` and `style.color_scale`")
-    _check_transparent(out, style)
+    _check_values(values, style)
     jobs = check_jobs(jobs)
     w, h = style.size
     writer = _open(out, fps, style, inputs, force)
@@ -653,8 +656,7 @@ def render_still(
     ndarray, shape (H, W, 3) uint8, or (H, W, 4) with ``style.transparent``
     """
     style = style or RenderStyle()
-    if (values is None) != (style.color_scale is None):
-        raise InvalidInputError("colours by value need both `values` and `style.color_scale`")
+    _check_values(values, style)
     vertices = np.asarray(vertices, dtype=float)
     faces = np.asarray(faces)
     w, h = style.size
