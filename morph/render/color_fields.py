@@ -173,11 +173,6 @@ class VertexField:
     def title(self) -> str:
         return FIELD_TITLES[self.name]
 
-    @property
-    def halo(self) -> int:
-        """Frames needed on each side of a chunk."""
-        return 1 if self.name == "speed" else 0
-
     def _lengths(self, x: np.ndarray) -> np.ndarray:
         d = x[..., self.pairs[:, 0], :] - x[..., self.pairs[:, 1], :]
         return np.sqrt(np.einsum("...ij,...ij->...i", d, d))
