@@ -56,8 +56,20 @@ def commands(small: bool = False) -> dict[str, list[str]]:
     return out
 
 
-def make(folder: Path, *, small: bool = False, figures: bool = True) -> list[Path]:
-    """Write the showcase into ``folder`` (created if needed); return the files written."""
+def make(folder: Path, *, small: bool = False, figures: bool = True,
+         force: bool = False) -> list[Path]:
+    """Write the showcase into ``folder`` (created if needed); return the files written.
+
+    Files of the showcase's names already there are replaced only in the repository's own
+    ``renders/showcase`` (which this script made) or with ``force``: elsewhere they are
+    somebody else's, and :class:`FileExistsError` says so before anything is written.
+    """
+    names = [*ANIMATIONS, *(FIGURES if figures else ())]
+    present = [n for n in names if (folder / n).exists() or (folder / n).is_symlink()]
+    own = folder.resolve() == (HERE / "showcase").resolve()
+    if present and not (own or force):
+        raise FileExistsError(f"{folder}: would replace {', '.join(present)}; choose a new or "
+                              "empty folder, or pass --force")
     folder.mkdir(parents=True, exist_ok=True)
     written = []
     for name, args in commands(small).items():
@@ -83,8 +95,15 @@ if __name__ == "__main__":
     parser.add_argument("-o", "--output", type=Path, default=HERE / "showcase")
     parser.add_argument("--small", action="store_true", help="tiny pictures, few frames")
     parser.add_argument("--no-figures", action="store_true", help="only the animations")
+    parser.add_argument("--force", action="store_true",
+                        help="replace files of the showcase's names in another folder")
     ns = parser.parse_args()
-    for path in make(ns.output, small=ns.small, figures=not ns.no_figures):
+    try:
+        written = make(ns.output, small=ns.small, figures=not ns.no_figures, force=ns.force)
+    except FileExistsError as exc:
+        print(f"make_showcase: error: {exc}", file=sys.stderr)
+        sys.exit(2)
+    for path in written:
         print(f"{path}  {path.stat().st_size / 1e3:.0f} kB")
     shutil.rmtree(ns.output / "__pycache__", ignore_errors=True)
     sys.exit(0)

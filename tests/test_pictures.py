@@ -479,3 +479,26 @@ def test_preview_speed_of_a_loop_wraps_around():
         np.testing.assert_allclose(got, expect, rtol=1e-6, atol=1e-9)
     finally:
         p.close()
+
+
+def test_showcase_script_never_replaces_files_it_did_not_make(tmp_path):
+    """Into a folder of other files, with names the showcase writes (a symlink among them):
+    one line, exit 2, the folder untouched; the repository's own showcase folder is its."""
+    import subprocess
+    import sys
+
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / "r2.png").write_text("my picture")
+    (folder / "notes.txt").write_text("keep")
+    (folder / "demo.gif").symlink_to(folder / "notes.txt")
+    result = subprocess.run([sys.executable, str(ROOT / "renders" / "make_showcase.py"),
+                             "--small", "-o", str(folder)], capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 2
+    assert len(result.stderr.strip().splitlines()) == 1 and "would replace" in result.stderr
+    assert sorted(p.name for p in folder.iterdir()) == ["demo.gif", "notes.txt", "r2.png"]
+    assert (folder / "r2.png").read_text() == "my picture"
+    assert (folder / "demo.gif").is_symlink() and (folder / "notes.txt").read_text() == "keep"
+    with pytest.raises(FileExistsError):
+        _showcase_script().make(folder, small=True)
