@@ -13,7 +13,7 @@ from morph import SO3, Euclidean, MeshMorph, VertexBlend, interpolate, load_keyf
 from morph.errors import KeyframeError
 from morph.manifolds import SPD, Power
 from morph.morphs import DeformationMorph, KendallMorph, SpanMorph
-from morph.morphs.deformation import face_frames, polar
+from morph.morphs.deformation import FaceBasis, face_frames, face_polar, polar
 
 sys.path.insert(0, str(ROOT / "meshes"))
 import generate  # noqa: E402
@@ -332,3 +332,34 @@ def test_stretch_curves_that_would_overshoot_stay_positive_definite():
     # face frame's normal, scaled with the area).
     at_knots = m.deformation.stretch_curve(np.array(times, float))[..., :2, :2]
     np.testing.assert_allclose(at_knots, stretches[..., :2, :2], atol=1e-12)
+
+
+def test_closed_form_polar_factors_equal_the_svd():
+    """face_polar against the SVD of D = B(X) B(X0)^{-1} (scipy/LAPACK): random faces under
+    random rotations (half-turns and reversed normals included), stretches from 1e-3 to 1e3
+    and shears; R proper and R S = D, S symmetric positive definite."""
+    rng = np.random.default_rng(7)
+    n_faces, k = 400, 5
+    x0 = rng.normal(size=(3 * n_faces, 3))
+    faces = np.arange(3 * n_faces).reshape(-1, 3)
+    keys = np.empty((k, len(x0), 3))
+    for j in range(k):
+        rot = Rotation.random(n_faces, random_state=j).as_matrix()
+        rot[:10] = np.diag([1.0, -1.0, -1.0])  # half-turns: normals reversed
+        scale = np.exp(rng.uniform(np.log(1e-3), np.log(1e3), size=(n_faces, 3)))
+        shear = np.eye(3) + rng.normal(scale=0.5, size=(n_faces, 3, 3))
+        m = rot @ (scale[:, :, None] * shear)
+        m[np.linalg.det(m) < 0] *= -1  # a proper deformation, whatever the shear did
+        keys[j] = np.einsum("fij,fvj->fvi", m, x0.reshape(n_faces, 3, 3)).reshape(-1, 3)
+    r, s = face_polar(FaceBasis(x0, faces), FaceBasis(keys, faces))
+    d = face_frames(keys, faces) @ np.linalg.inv(face_frames(x0, faces))
+    u, _, vt = np.linalg.svd(d)
+    np.testing.assert_allclose(r, u @ vt, atol=1e-9)
+    np.testing.assert_allclose(np.linalg.det(r), 1.0, atol=1e-12)
+    size = np.abs(d).max(axis=(-2, -1))
+    assert (np.abs(r @ s - d).max(axis=(-2, -1)) <= 1e-12 * size).all()
+    np.testing.assert_allclose(s, np.swapaxes(s, -1, -2), atol=0)
+    assert np.linalg.eigvalsh(s).min() > 0
+    # the Newton/SVD polar of the same matrices
+    r2, s2 = polar(d)
+    np.testing.assert_allclose(r, r2, atol=1e-9)

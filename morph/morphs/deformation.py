@@ -39,10 +39,10 @@ import numpy as np
 from ..curves import BernsteinCurve, PiecewiseBezier, QuaternionCurve, bernstein
 from ..errors import KeyframeError
 from ..manifolds import SO3, SPD, Euclidean, Power, rotation_from_cross
-from ..manifolds.so3 import det3, matrix_to_rotvec
+from ..manifolds.so3 import matrix_to_rotvec
 from ..manifolds.spd import positive_definite
 
-__all__ = ["DeformationField", "face_frames", "polar",
+__all__ = ["DeformationField", "FaceBasis", "face_frames", "face_polar", "polar",
            "HALF_TURN_LIMIT", "MAX_DROPPED_AREA"]
 
 #: A per-face rotation between consecutive keyframes closer than this (radians) to a half-turn
@@ -120,6 +120,88 @@ def polar(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     r = rotation_from_cross(d)
     s = np.swapaxes(r, -1, -2) @ d
     return r, (s + np.swapaxes(s, -1, -2)) / 2
+
+
+class FaceBasis:
+    """Each face's orthonormal frame Q = [t1, t2, n̂] (t1 along e1 = v2 - v1, t2 = n̂ × t1)
+    and B(X) in it: B = Q diag(P, sqrt|n|), P = [[a, b], [0, c]] upper triangular with
+    a = |e1|, b = e2·t1, c = |n| / |e1| (n = e1 × e2). Scalars of shape (..., F), vectors as
+    three such arrays (x, y, z: whole-array arithmetic without strided 3-vectors); degenerate
+    faces get finite values (their frames are meaningless)."""
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray):
+        xyz = [np.ascontiguousarray(vertices[..., c]) for c in range(3)]
+        v1 = [x[..., faces[:, 0]] for x in xyz]
+        e1 = [x[..., faces[:, 1]] - o for x, o in zip(xyz, v1, strict=True)]
+        e2 = [x[..., faces[:, 2]] - o for x, o in zip(xyz, v1, strict=True)]
+        n = _cross(e1, e2)
+        self.a = np.sqrt(_dot(e1, e1))
+        self.norm = np.sqrt(_dot(n, n))
+        self.area = self.norm / 2
+        self.scale = max(float(np.abs(c).max(initial=0.0)) for c in e1) or 1.0
+        a_safe = np.where(self.a > 0, self.a, 1.0)
+        self.t1 = [c / a_safe for c in e1]
+        norm_safe = np.where(self.norm > 0, self.norm, 1.0)
+        self.n = [c / norm_safe for c in n]
+        self.t2 = _cross(self.n, self.t1)
+        self.b = _dot(e2, self.t1)
+        self.c = self.norm / a_safe
+
+
+def _cross(u: list, v: list) -> list:
+    return [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+
+
+def _dot(u: list, v: list) -> np.ndarray:
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+
+
+def face_polar(ref: FaceBasis, keys: FaceBasis) -> tuple[np.ndarray, np.ndarray]:
+    r"""The polar factors D = R S of the deformation gradients D = B(X) B(X0)^{-1} of every
+    face, in closed form (no iteration, no SVD); shapes (K, F, 3, 3).
+
+    With B = Q diag(P, sqrt|n|) in each face's orthonormal frame (:class:`FaceBasis`),
+
+    .. math:: D = Q \operatorname{diag}(A, h) Q_0^T, \quad A = P P_0^{-1}, \quad
+              h = \sqrt{|n| / |n_0|},
+
+    where A is upper triangular with a positive diagonal. Its polar factor is the rotation
+    R_θ with cos θ = (A_00 + A_11) / r, sin θ = -A_01 / r, r = hypot(A_00 + A_11, A_01)
+    (A_00 + A_11 > 0: never ambiguous), hence
+
+    .. math:: R = Q \operatorname{diag}(R_θ, 1) Q_0^T, \quad
+              S = Q_0 \operatorname{diag}(R_θ^T A, h) Q_0^T,
+
+    R a proper rotation, S symmetric positive definite: det D = A_00 A_11 h > 0 for every
+    face with area (a face cannot be inside out in its own frame; a reversed normal is a
+    rotation). Degenerate faces give finite rubbish; the caller masks them.
+    """
+    ref_a = np.where(ref.a > 0, ref.a, 1.0)
+    ref_c = np.where(ref.c > 0, ref.c, 1.0)
+    a00 = keys.a / ref_a
+    a11 = keys.c / ref_c
+    a01 = (keys.b - keys.a * (ref.b / ref_a)) / ref_c
+    h = np.sqrt(keys.norm / np.where(ref.norm > 0, ref.norm, 1.0))
+    trace = a00 + a11
+    r = np.hypot(trace, a01)
+    r = np.where(r > 0, r, 1.0)
+    cos, sin = trace / r, -a01 / r
+    u1 = [cos * t1 + sin * t2 for t1, t2 in zip(keys.t1, keys.t2, strict=True)]
+    u2 = [cos * t2 - sin * t1 for t1, t2 in zip(keys.t1, keys.t2, strict=True)]
+    # R_θ^T A, symmetric: [[c A00, -s A00], [-s A00, c A11 - s A01]]
+    s00, s01, s11 = cos * a00, -sin * a00, cos * a11 - sin * a01
+    shape = (*keys.a.shape, 3, 3)
+    rot, stretch = np.empty(shape), np.empty(shape)
+    p, q, m = ref.t1, ref.t2, ref.n
+    for i in range(3):
+        for j in range(3):
+            rot[..., i, j] = u1[i] * p[j] + u2[i] * q[j] + keys.n[i] * m[j]
+            if j >= i:
+                stretch[..., i, j] = (s00 * (p[i] * p[j]) + s01 * (p[i] * q[j] + q[i] * p[j])
+                                      + s11 * (q[i] * q[j]) + h * (m[i] * m[j]))
+            else:
+                stretch[..., i, j] = stretch[..., j, i]
+    return rot, stretch
 
 
 def _components(n_vertices: int, faces: np.ndarray) -> np.ndarray:
@@ -212,49 +294,38 @@ class DeformationField:
 
         A face is left out of the solve (weight 0, identity rotation and stretch) when it has
         no area in the reference, collapses to no area in a keyframe (under DEGENERATE_AREA of
-        its reference area), turns inside out in a keyframe, or turns by nearly a
-        half-turn between consecutive keyframes (no clear direction: neighbouring faces could
-        turn opposite ways). Its vertices then follow their neighbours. If such faces cover
-        more than MAX_DROPPED_AREA of the surface, that is an error naming the keyframes.
+        its reference area), or turns by nearly a half-turn between consecutive keyframes (no
+        clear direction: neighbouring faces could turn opposite ways; a face turned inside out
+        between two keyframes is one). Its vertices then follow their neighbours. If such
+        faces cover more than MAX_DROPPED_AREA of the surface, that is an error naming the
+        keyframes.
         """
-        b0 = face_frames(keyframes[0], faces)
-        valid = np.abs(det3(b0)) > 1e-12 * np.abs(b0).max() ** 3
-        b0_inv = np.linalg.inv(np.where(valid[:, None, None], b0, np.eye(3)))
-        d = face_frames(keyframes, faces) @ b0_inv
-        d[:, ~valid] = np.eye(3)
+        ref = FaceBasis(keyframes[0], faces)
+        valid = ref.area > 1e-12 * ref.scale**2
+        keys = FaceBasis(keyframes, faces)
         total = float(area.sum())
-        # A face that collapses to (nearly) no area in some keyframe has no orientation there:
-        # its determinant is rounding noise of either sign (+-1e-27 in captured frames). Told
-        # apart by its area against its own area in the reference, whatever the mesh's scale;
-        # it is left out of the solve and follows its neighbours, like a flipped face.
-        e = keyframes[:, faces[:, 1:]] - keyframes[:, faces[:, :1]]  # (K, F, 2, 3)
-        areas = np.linalg.norm(np.cross(e[:, :, 0], e[:, :, 1]), axis=-1) / 2
-        collapsed = (areas <= DEGENERATE_AREA * area) & valid
-        flipped = (det3(d) <= 0) & ~collapsed  # (K, F)
+        # A face that collapses to (nearly) no area in some keyframe has no orientation there
+        # (its normal is rounding noise of either direction: determinants of +-1e-27 in
+        # captured frames). Told apart by its area against its own area in the reference,
+        # whatever the mesh's scale; it is left out of the solve and follows its neighbours.
+        collapsed = (keys.area <= DEGENERATE_AREA * ref.area) & valid
         if area[collapsed.any(axis=0)].sum() > MAX_DROPPED_AREA * total:
             j = int(np.argmax(collapsed.sum(axis=1)))
             raise KeyframeError(
                 f"{_label(labels, j)}: {int(collapsed[j].sum())} faces collapse to no area; "
                 "the deformation space needs faces that keep some area (use space='kendall')")
-        if area[flipped.any(axis=0)].sum() > MAX_DROPPED_AREA * total:
-            j = int(np.argmax(flipped.sum(axis=1)))
-            raise KeyframeError(
-                f"{_label(labels, j)}: {int(flipped[j].sum())} faces are turned inside out "
-                "relative to the first keyframe; the deformation space needs faces that keep "
-                "their orientation (use space='kendall')")
-        valid &= ~(flipped | collapsed).any(axis=0)
-        d[:, ~valid] = np.eye(3)
-        rotations, stretches = polar(d)
+        valid &= ~collapsed.any(axis=0)
+        rotations, stretches = face_polar(ref, keys)
         nxt = np.roll(rotations, -1, axis=0) if closed else rotations[1:]
         # The turn between consecutive rotations from tr(R_k^T R_k+1) = 1 + 2 cos(angle), the
         # sum of the entrywise products: no product of matrices. (Only compared with a limit
         # far from 0, where the cosine is well conditioned.)
         cos = (np.einsum("kfij,kfij->kf", rotations[: len(nxt)], nxt) - 1) / 2  # (pairs, F)
-        turning = cos < np.cos(HALF_TURN_LIMIT)
+        turning = (cos < np.cos(HALF_TURN_LIMIT)) & valid
         if area[turning.any(axis=0)].sum() > MAX_DROPPED_AREA * total:
             j = int(np.argmax(turning.sum(axis=1)))
             rel = np.swapaxes(rotations[j], -1, -2) @ nxt[j]
-            angle = np.linalg.norm(matrix_to_rotvec(rel), axis=-1)
+            angle = np.linalg.norm(matrix_to_rotvec(rel[turning[j]]), axis=-1)
             raise KeyframeError(
                 f"between {_label(labels, j)} and {_label(labels, (j + 1) % len(keyframes))}, "
                 f"{int(turning[j].sum())} faces turn by nearly a half-turn "
