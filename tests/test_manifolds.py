@@ -291,6 +291,20 @@ def test_matrix_to_quat_against_scipy():
     np.testing.assert_allclose(np.abs(q[half]), np.abs(expected[half]), atol=1e-15)
 
 
+def test_blocked_products_of_3x3_matrices_equal_numpy():
+    """matmul3 against numpy's matmul: several blocks, broadcasting, A^T B, small batches."""
+    from morph.manifolds.so3 import matmul3
+
+    rng = np.random.default_rng(9)
+    a, b = rng.normal(size=(2, 5000, 3, 3)), rng.normal(size=(5000, 3, 3))
+    np.testing.assert_allclose(matmul3(a, b), a @ b, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(matmul3(a, b, transpose_a=True),
+                               np.swapaxes(a, -1, -2) @ b, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(matmul3(a[0, :3], b[:3], True), np.swapaxes(a[0, :3], -1, -2)
+                               @ b[:3], rtol=0, atol=1e-14)
+    assert matmul3(np.eye(3), np.eye(3)).shape == (3, 3)
+
+
 def test_positive_definite_by_minors_agrees_with_eigvalsh():
     """Sylvester's closed form equals the eigenvalue test, margins and 3×3 or not."""
     from morph.manifolds.spd import positive_definite

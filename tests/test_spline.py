@@ -243,6 +243,19 @@ def test_bad_input_errors():
         interpolate(m, p, directions=p)
 
 
+@pytest.mark.parametrize("name", ["SO3", "PowerSPD", "S2"])
+def test_unchecked_points_give_the_same_curve(name):
+    """check_points=False skips only the check: the same control points (to rounding: the
+    SPD check symmetrises its points)."""
+    m, p = _data(name, 5)
+    checked, unchecked = interpolate(m, p), interpolate(m, p, check_points=False)
+    for a, b in zip(checked.segments, unchecked.segments, strict=True):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-13)
+    bad = 2 * p if name == "S2" else -p  # off the sphere; reflections; negative definite
+    with pytest.raises(NotOnManifoldError):
+        interpolate(m, bad)
+
+
 def test_float32_data():
     m, p = _data("S2", 5)
     c32 = interpolate(m, p.astype(np.float32) / np.linalg.norm(p.astype(np.float32), axis=1,

@@ -101,20 +101,26 @@ class QuaternionCurve:
         self.quats: dict[int, np.ndarray] = {}
         self.arcs: dict[int, tuple] = {}
         self.slot = np.empty(len(curve.segments), dtype=int)  # position within its degree
+        # Each knot converted once (two segments share it), then each segment's inner points.
+        knots = matrix_to_quat(curve.points)  # (n, ..., 4)
+        self.large = knots[0].size > GATHER_MAX
         for d in np.unique(self.degrees):
             ids = np.flatnonzero(self.degrees == d)
-            # Segment by segment: no stacked copy of every control matrix.
-            q = np.stack([matrix_to_quat(curve.segments[i]) for i in ids])  # (S, d+1, .., 4)
-            for j in range(1, d + 1):
-                flip = np.sum(q[:, j] * q[:, j - 1], axis=-1) < 0
-                q[:, j][flip] *= -1
+            q = np.empty((len(ids), d + 1) + knots.shape[1:])  # (S, d + 1, ..., 4)
+            q[:, 0], q[:, d] = knots[ids], knots[(ids + 1) % len(knots)]
+            for slot, i in enumerate(ids):  # segment by segment: no stacked copy of them all
+                q[slot, 1:d] = matrix_to_quat(curve.segments[i][1:d])
+            if self.large:  # one rotation per face: component-major, (S, d + 1, 4, F)
+                q = np.ascontiguousarray(np.moveaxis(q, -1, 2))
+            axis = 1 if self.large else -1  # the components, once a control point is taken
+            for j in range(1, d + 1):  # consecutive control points on one hemisphere
+                flip = np.sum(q[:, j] * q[:, j - 1], axis=axis, keepdims=True) < 0
+                q[:, j] *= np.where(flip, -1.0, 1.0)
             self.quats[int(d)] = q
-            self.arcs[int(d)] = _arc(q[:, :-1], q[:, 1:])
+            if form != "normalised" or d != 3:  # the normalised cubics need no angles
+                self.arcs[int(d)] = (_arc_components(q[:, :-1], q[:, 1:]) if self.large
+                                     else _arc(q[:, :-1], q[:, 1:]))
             self.slot[ids] = np.arange(len(ids))
-        self.large = q[0, 0].size > GATHER_MAX
-        if self.large:  # one rotation per face: component-major copies, (S, d + 1, 4, F)
-            self.quats = {d: np.ascontiguousarray(np.moveaxis(q, -1, 2))
-                          for d, q in self.quats.items()}
         if form == "normalised" and 3 in self.quats:
             # Inner control points moved to the tangent planes at the ends, q_0 + Log_{q_0} q_1
             # and q_3 + Log_{q_3} q_2: the normalised cubic then leaves and reaches its ends
@@ -186,6 +192,14 @@ class QuaternionCurve:
                 b = _slerp_components(q0, q1, local, np.arctan2(sin_b, c), sin_b, c)
             out[sel] = b[:, 0]
         return out
+
+
+def _arc_components(q0: np.ndarray, q1: np.ndarray) -> tuple:
+    """:func:`_arc` of component-major quaternions (S, d, 4, F): angles (S, d, F)."""
+    c = np.sum(q0 * q1, axis=2)
+    diff = q1 - c[:, :, None] * q0
+    theta = np.arctan2(np.sqrt(np.sum(diff * diff, axis=2)), c)
+    return theta, np.sin(theta), np.cos(theta)
 
 
 def _arc(q0: np.ndarray, q1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

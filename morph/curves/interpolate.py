@@ -78,12 +78,13 @@ __all__ = ["interpolate", "METHODS", "check_tension"]
 METHODS = ("optimal", "alpha", "geodesic")
 
 
-def _check_data(manifold: Manifold, points, times, closed: bool):
+def _check_data(manifold: Manifold, points, times, closed: bool, check_points: bool = True):
     if not isinstance(manifold, Manifold):
         raise InvalidInputError(
             f"`manifold` must be a morph manifold, got {type(manifold).__name__}"
         )
-    p = manifold.check_point(points, "points")
+    p = (manifold.check_point(points, "points") if check_points
+         else np.asarray(points, dtype=float))
     if p.ndim != len(manifold.point_shape) + 1:
         raise InvalidInputError(
             f"`points` must have shape (n_points, {', '.join(map(str, manifold.point_shape))}), "
@@ -146,6 +147,7 @@ def interpolate(
     closed: bool = False,
     directions: ArrayLike | None = None,
     tension: float | ArrayLike = 0.0,
+    check_points: bool = True,
 ) -> PiecewiseBezier:
     """C1 piecewise-Bézier curve through points on a manifold.
 
@@ -169,6 +171,11 @@ def interpolate(
         an open curve (their geodesic). "auto": chosen by leave-one-out prediction of the
         data (:func:`~morph.curves.tension.leave_one_out_tension`); the curve's
         ``tension_choice`` then holds the figures.
+    check_points : bool, default: True
+        Check that the points lie on the manifold (and convert float32 input). Turn it off
+        only for points made on the manifold by construction (as scipy's ``check_finite``):
+        the check of a million rotations costs more than some of the curve's own steps, and
+        points off the manifold then give a wrong curve, not an error.
 
     Returns
     -------
@@ -184,7 +191,7 @@ def interpolate(
     """
     if method not in METHODS:
         raise InvalidInputError(f"`method` must be one of {', '.join(METHODS)}, got {method!r}")
-    p, t = _check_data(manifold, points, times, closed)
+    p, t = _check_data(manifold, points, times, closed, check_points)
     if directions is not None and method != "alpha":
         raise InvalidInputError("`directions` is only used with method='alpha'")
     if method == "geodesic" or (len(p) == 2 and not closed):

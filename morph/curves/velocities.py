@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..manifolds import Manifold
+from ..manifolds.so3 import matmul3
 from .bezier import bernstein_gram
 
 __all__ = ["KnotVelocities", "VELOCITY_BUILDERS", "spline_slope_weights", "chords",
@@ -115,7 +116,7 @@ def developed_coordinates(manifold: Manifold, p: np.ndarray, closed: bool) -> np
     if manifold.has_transport_matrices:
         # g_m = F_m Delta_m, one frame at a time (K frames of F faces would not fit).
         steps = manifold.transport_matrices(p[1 : n - 1], bwd[1 : n - 1])
-        g = np.stack([(frame @ chord[..., None])[..., 0]
+        g = np.stack([np.einsum("...ij,...j->...i", frame, chord)
                       for frame, chord in zip(composed_frames(steps), g, strict=True)])
     return np.concatenate([np.zeros((1,) + fwd.shape[1:]), np.cumsum(g, axis=0)])
 
@@ -127,7 +128,7 @@ def composed_frames(steps: np.ndarray):
     frame = np.broadcast_to(np.eye(steps.shape[-1]), steps.shape[1:]).copy()
     yield frame
     for step in steps:
-        frame = frame @ step
+        frame = matmul3(frame, step) if frame.shape[-2:] == (3, 3) else frame @ step
         yield frame
 
 
@@ -268,7 +269,7 @@ def _develop_framed(manifold: Manifold, fwd: np.ndarray, bwd: np.ndarray, wts: n
         if matrices is not None:
             # T_k = transport p_{k+1} -> p_k, in the direction Log_{p_{k+1}} p_k
             frames = np.stack(list(composed_frames(matrices(pos[:-1] % n))))
-            g = (frames[:-1] @ g[..., None])[..., 0]
+            g = np.einsum("...ij,...j->...i", frames[:-1], g)  # (matmul: twice slower)
         running = np.concatenate([np.zeros((1, size)), np.cumsum(g.reshape(len(g), size),
                                                                   axis=0)])
         rows, cols, vals = [], [], []
@@ -283,7 +284,7 @@ def _develop_framed(manifold: Manifold, fwd: np.ndarray, bwd: np.ndarray, wts: n
                              shape=(b - a, len(pos)))
         dev = np.asarray(band @ running).reshape((b - a,) + tshape)
         if frames is not None:  # back into each point's own tangent space: F_i^T (isometries)
-            dev = (np.swapaxes(frames[np.arange(a, b) - lo], -1, -2) @ dev[..., None])[..., 0]
+            dev = np.einsum("...ji,...j->...i", frames[np.arange(a, b) - lo], dev)
         out[a:b] = dev
     return out
 

@@ -9,7 +9,7 @@ from .base import Manifold
 
 __all__ = ["SO3", "rotvec_to_matrix", "matrix_to_rotvec", "matrix_to_quat",
            "quat_to_matrix", "quat_components_to_matrix", "rotation_defects",
-           "det3", "det_of_entries", "blockwise", "BLOCK"]
+           "det3", "det_of_entries", "blockwise", "matmul3", "BLOCK"]
 
 #: Rotations whose relative angle is closer than this to pi have no unique Log.
 HALF_TURN_TOL = 1e-9
@@ -128,6 +128,39 @@ def det3(m: np.ndarray) -> np.ndarray:
     return blockwise(m, det_of_entries)
 
 
+#: Entry of A^T at row-major position 3 i + j: entry 3 j + i of A.
+_TRANSPOSED = np.array([0, 3, 6, 1, 4, 7, 2, 5, 8])
+
+
+def matmul3(a: np.ndarray, b: np.ndarray, transpose_a: bool = False) -> np.ndarray:
+    """a @ b (or a^T @ b) for batches of 3x3 matrices (..., 3, 3), broadcast: each entry a
+    sum of three products of contiguous entry slabs, in cache-sized blocks. numpy's matmul
+    runs a small matrix product per pair: 2-3 times slower on batches of 10^4 and more
+    (the same results to rounding; small batches go to numpy).
+
+    Examples
+    --------
+    >>> a = np.arange(9.0).reshape(3, 3)
+    >>> bool(np.array_equal(matmul3(a, a, transpose_a=True), a.T @ a))
+    True
+    """
+    a, b = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+    if a.size < 9 * 256:
+        return (np.swapaxes(a, -1, -2) if transpose_a else a) @ b
+    x, y = a.reshape(-1, 9), b.reshape(-1, 9)
+    out = np.empty(x.shape)
+    for start in range(0, len(x), BLOCK):
+        p = np.ascontiguousarray(x[start : start + BLOCK].T)
+        q = np.ascontiguousarray(y[start : start + BLOCK].T)
+        p = p[_TRANSPOSED] if transpose_a else p
+        r = np.empty_like(q)
+        for i in range(3):
+            for k in range(3):
+                r[3 * i + k] = p[3 * i] * q[k] + p[3 * i + 1] * q[3 + k] + p[3 * i + 2] * q[6 + k]
+        out[start : start + BLOCK] = r.T
+    return out.reshape(a.shape)
+
+
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:
     """Rotation matrices of quaternions (x, y, z, w), shape (..., 4) -> (..., 3, 3), normalised
     on the way (as scipy's ``Rotation.from_quat``; a closed form, without its per-call cost)."""
@@ -192,18 +225,18 @@ class SO3(Manifold):
         return "SO3()"
 
     def exp(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
-        return np.asarray(x, dtype=float) @ rotvec_to_matrix(v)
+        return matmul3(x, rotvec_to_matrix(v))
 
     def log(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
-        w = matrix_to_rotvec(np.swapaxes(x, -1, -2) @ np.asarray(y, dtype=float))
+        w = matrix_to_rotvec(matmul3(x, y, transpose_a=True))
         if np.any(np.pi - np.linalg.norm(w, axis=-1) < HALF_TURN_TOL):
             raise CutLocusError("SO3.log: the rotations differ by a half-turn, Log is not defined")
         return w
 
     def dist(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
-        rel = np.swapaxes(x, -1, -2) @ np.asarray(y, dtype=float)
+        rel = matmul3(x, y, transpose_a=True)
         return np.linalg.norm(matrix_to_rotvec(rel), axis=-1)
 
     def transport(self, x: np.ndarray, y: np.ndarray, v: np.ndarray,

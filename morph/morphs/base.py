@@ -207,13 +207,16 @@ class KeyframeMorph:
 
     def curve_through(self, points: ArrayLike, manifold: Manifold,
                       method: str | None = None, name: str = "",
-                      tension: float | ArrayLike | str | None = None) -> PiecewiseBezier:
+                      tension: float | ArrayLike | str | None = None,
+                      check_points: bool = True) -> PiecewiseBezier:
         """The C1 curve through ``points`` at the keyframe times (this morph's method,
         closure and tension unless given); a tension chosen for it is recorded in
-        ``tension_choices[name]``."""
+        ``tension_choices[name]``. ``check_points=False`` for points made on the manifold
+        (see :func:`~morph.curves.interpolate`)."""
         curve = interpolate(manifold, points, times=self.times, method=method or self.method,
                             closed=self.closed,
-                            tension=self.tension if tension is None else tension)
+                            tension=self.tension if tension is None else tension,
+                            check_points=check_points)
         if curve.tension_choice is not None:
             self.tension_choices[name or repr(manifold)] = curve.tension_choice
         return curve

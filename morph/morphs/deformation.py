@@ -33,6 +33,7 @@ M. Alexa, D. Cohen-Or, D. Levin, *As-rigid-as-possible shape interpolation*, SIG
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import cached_property
 
 import numpy as np
 
@@ -226,8 +227,8 @@ class DeformationField:
         own sizes; the first is the reference X0.
     faces : ndarray, shape (M, 3)
     curve_through : callable
-        ``curve_through(points, manifold, method=None, name="")``: the morph's C1 curve
-        builder (its times, method, closure and tension).
+        ``curve_through(points, manifold, method=None, name="", check_points=True)``: the
+        morph's C1 curve builder (its times, method, closure and tension).
     closed : bool
         Whether the morph loops (the last keyframe is then followed by the first).
     labels : sequence of str
@@ -251,13 +252,14 @@ class DeformationField:
         # Cubic segments as normalised quaternion Béziers with the slerp curve's end points
         # and velocities: C1 at the same junctions, no trigonometry per face and frame.
         self.rotation_curve = QuaternionCurve(
-            curve_through(rotations, Power(SO3(), len(faces)), name="rotations"),
+            curve_through(rotations, Power(SO3(), len(faces)), name="rotations",
+                          check_points=False),  # proper rotations by construction
             form="normalised")
         # Stretches with the flat metric of SPD(3): arithmetic in-betweens keep a bending
         # limb's compressed side at its length (see morph.manifolds.spd).
         stretch = _keep_positive(
             curve_through(stretches, Power(SPD(3, metric="euclidean"), len(faces)),
-                          name="stretches"))
+                          name="stretches", check_points=False))  # SPD by construction
         self.stretch_curve = BernsteinCurve(stretch)
         # The Poisson system, on the reference mesh.
         grad = igl.grad(x0, faces)  # (3F, N): all x-derivatives, then y, then z
@@ -267,13 +269,19 @@ class DeformationField:
         # reference gradients per face: J0[f, d, c] = d/dx_d of coordinate c on face f
         g0 = np.asarray(grad @ x0).reshape(3, len(faces), 3)
         self.j0 = g0.transpose(1, 0, 2)
-        # J0 S(t), directly from the control points J0 S_j (S symmetric: J0 D^T = J0 S R^T)
-        self.stretched_reference = BernsteinCurve(stretch, left=self.j0)
-        # The same control points (raised to one degree: the same curve) as (d + 1, 9, F)
-        # slabs, for the solve's right-hand sides.
-        controls = self.stretched_reference.controls
-        self._stretched_slabs = [
-            np.ascontiguousarray(c.reshape(len(c), -1, 9).transpose(0, 2, 1)) for c in controls]
+        # J0 S(t) from the control points J0 S_j (S symmetric: J0 D^T = J0 S R^T), per
+        # segment as (d + 1, 9, F) slabs of entries for the solve's right-hand sides: the
+        # products on contiguous entry slabs (a batched 3x3 matmul is three times slower).
+        j0 = self.j0.reshape(-1, 9).T  # (9, F): entry 3 d + m of J0
+        self._stretched_slabs = []
+        for seg in stretch.segments:
+            entries = seg.reshape(len(seg), -1, 9).transpose(0, 2, 1)  # (d + 1, 9, F)
+            slab = np.empty(entries.shape)
+            for d in range(3):
+                for j in range(3):
+                    slab[:, 3 * d + j] = (j0[3 * d] * entries[:, j] + j0[3 * d + 1]
+                                          * entries[:, 3 + j] + j0[3 * d + 2] * entries[:, 6 + j])
+            self._stretched_slabs.append(slab)
         # One pinned vertex per connected component (through the faces the solve uses: a
         # vertex with none is a component of its own), then each component follows its mean.
         self.labels = _components(n, faces[self.valid])
@@ -335,6 +343,12 @@ class DeformationField:
         rotations[:, ~valid] = np.eye(3)
         stretches[:, ~valid] = np.eye(3)
         return rotations, stretches, valid
+
+    @cached_property
+    def stretched_reference(self) -> BernsteinCurve:
+        """J0 S(t): the stretch curve with the reference gradients multiplied on (its control
+        points J0 S_j), for :meth:`gradients`."""
+        return BernsteinCurve(self.stretch_curve.curve, left=self.j0)
 
     def gradients(self, ts: np.ndarray) -> np.ndarray:
         """Target gradients g(t) = J0 D(t)^T = J0 S(t) R(t)^T per face, shape (T, 3F, 3) (rows

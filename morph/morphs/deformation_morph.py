@@ -49,11 +49,11 @@ class DeformationMorph(PosedMorph):
             choice = self.vertex_tension(keyframes)
             self.tension_choices["shape"] = choice
 
-            def curve_through(points, manifold, method=None, name=""):
+            def curve_through(points, manifold, method=None, name="", check_points=True):
                 own = curve_tension(manifold, points, self.times, self.closed)
                 self.tension_choices[name] = own
                 return self.curve_through(points, manifold, method, name,
-                                          min(own.tension, choice.tension))
+                                          min(own.tension, choice.tension), check_points)
 
         self.deformation = DeformationField(
             keyframes, self.faces, curve_through, closed=self.closed,
