@@ -260,9 +260,18 @@ def test_fast_curve_evaluations_equal_the_generic_ones(method, closed):
     ts = np.linspace(m.times[0], m.times[-1], 29)
     field = m.deformation
     generic = field.rotation_curve.curve
-    from morph.curves import QuaternionCurve
+    from morph.curves import PiecewiseBezier, QuaternionCurve
+    from morph.curves.evaluators import QUATERNION_FORMS
 
     np.testing.assert_allclose(QuaternionCurve(generic)(ts), generic(ts), atol=1e-13)
+    # inner quaternions from the knot velocities (products) or from the control matrices
+    converted = PiecewiseBezier(generic.manifold, generic.times, generic.segments,
+                                closed=generic.closed)
+    assert (generic.knot_velocities is None) == (method == "geodesic")
+    assert converted.knot_velocities is None
+    for form in QUATERNION_FORMS:
+        np.testing.assert_allclose(QuaternionCurve(converted, form)(ts),
+                                   QuaternionCurve(generic, form)(ts), atol=1e-14)
     # The normalised quaternion Béziers used per face: the same rotations at the knots, the
     # same velocities there (so C1 wherever the slerp curve is), and close in between.
     fast = field.rotation_curve

@@ -12,8 +12,8 @@ from ..manifolds import Manifold
 from ..types import ArrayLike
 from .bezier import de_casteljau_batch
 
-__all__ = ["PiecewiseBezier", "check_times", "segment_index", "MIN_INTERVAL", "MIN_SPAN",
-           "MAX_TIME"]
+__all__ = ["PiecewiseBezier", "check_times", "segment_index", "inner_control_steps",
+           "MIN_INTERVAL", "MIN_SPAN", "MAX_TIME"]
 
 #: Bounds on knot times: no interval shorter than MIN_INTERVAL of the whole span (the curves'
 #: velocities scale as 1/interval), a span of at least MIN_SPAN, no time beyond MAX_TIME.
@@ -33,6 +33,9 @@ class PiecewiseBezier:
     closed : bool, default: False
     method : str, default: ""
     alpha, directions : ndarray, optional
+    knot_velocities : ndarray, optional
+        The velocity w_i at each data point, shape (n_points, *tangent_shape), when the
+        inner control points are Exp_{p_i}(+-h / d w_i) (see :func:`inner_control_steps`).
 
     Attributes
     ----------
@@ -48,13 +51,16 @@ class PiecewiseBezier:
     alpha, directions : ndarray or None
         ``method="alpha"`` only: the optimal alpha_i and the directions v_i (knot velocity
         alpha_i v_i).
+    knot_velocities : ndarray or None
+        The curve's velocity at each data point (None for curves not built from one, such
+        as the piecewise geodesic).
     """
 
     def __init__(self, manifold: Manifold, times: ArrayLike, segments: Sequence[ArrayLike], *,
                  closed: bool = False,
                  method: str = "", alpha: np.ndarray | None = None,
                  directions: np.ndarray | None = None, tension: np.ndarray | None = None,
-                 tension_choice=None):
+                 tension_choice=None, knot_velocities: np.ndarray | None = None):
         self.manifold = manifold
         self.times = np.asarray(times, dtype=float)
         self.segments = [np.asarray(s, dtype=float) for s in segments]
@@ -62,6 +68,7 @@ class PiecewiseBezier:
         self.method = method
         self.alpha, self.directions = alpha, directions
         self.tension, self.tension_choice = tension, tension_choice
+        self.knot_velocities = knot_velocities
 
     def __repr__(self) -> str:
         degrees = sorted({len(s) - 1 for s in self.segments})
@@ -101,6 +108,22 @@ class PiecewiseBezier:
                 out[sel] = de_casteljau_batch(self.manifold, stack[local[idx[sel]]], s[sel])
         return out[0] if scalar else out
 
+
+
+def inner_control_steps(i: int, n_points: int, length: float, degree: int
+                        ) -> list[tuple[int, float]]:
+    """The inner control points of segment i as (knot k, step c): the point Exp_{p_k}(c w_k).
+
+    Segment i of degree d and length h joins p_i to p_j (j = i + 1, cyclic): a cubic has
+    (i, h/3) and (j, -h/3); a quadratic only the one at its inner end, (j, -h/2) for the
+    first segment and (i, h/2) for the last, which is how the 2014 method's open curves end.
+    """
+    j = (i + 1) % n_points
+    if degree == 3:
+        return [(i, length / 3), (j, -length / 3)]
+    if degree == 2:
+        return [(j, -length / 2)] if i == 0 else [(i, length / 2)]
+    return []
 
 
 def segment_index(times: np.ndarray, closed: bool, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:

@@ -22,8 +22,14 @@ from math import comb
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..manifolds.so3 import matrix_to_quat, quat_components_to_matrix, quat_to_matrix
-from .composite import PiecewiseBezier
+from ..manifolds.so3 import (
+    matrix_to_quat,
+    quat_components_to_matrix,
+    quat_product_components,
+    quat_to_matrix,
+    rotvec_to_quat_components,
+)
+from .composite import PiecewiseBezier, inner_control_steps
 
 __all__ = ["BernsteinCurve", "QuaternionCurve", "bernstein", "GATHER_MAX", "QUATERNION_FORMS"]
 
@@ -101,21 +107,32 @@ class QuaternionCurve:
         self.quats: dict[int, np.ndarray] = {}
         self.arcs: dict[int, tuple] = {}
         self.slot = np.empty(len(curve.segments), dtype=int)  # position within its degree
-        # Each knot converted once (two segments share it), then each segment's inner points.
-        knots = matrix_to_quat(curve.points)  # (n, ..., 4)
+        # Each knot converted once (two segments share it); the inner control points
+        # Exp_{p_k}(c w_k) = p_k exp(c w_k) as quaternion products q_k exp(c w_k / 2) when the
+        # curve has its knot velocities (no matrix conversion), else converted. Built
+        # component-first, (S, d + 1, 4, ...).
+        knots = np.moveaxis(matrix_to_quat(curve.points), -1, 1)  # (n, 4, ...)
+        n = len(knots)
+        w = curve.knot_velocities
+        w = None if w is None else np.moveaxis(np.asarray(w, dtype=float), -1, 1)  # (n, 3, .)
         self.large = knots[0].size > GATHER_MAX
+        lengths = np.diff(curve.times)
         for d in np.unique(self.degrees):
             ids = np.flatnonzero(self.degrees == d)
-            q = np.empty((len(ids), d + 1) + knots.shape[1:])  # (S, d + 1, ..., 4)
-            q[:, 0], q[:, d] = knots[ids], knots[(ids + 1) % len(knots)]
+            q = np.empty((len(ids), d + 1) + knots.shape[1:])
+            q[:, 0], q[:, d] = knots[ids], knots[(ids + 1) % n]
             for slot, i in enumerate(ids):  # segment by segment: no stacked copy of them all
-                q[slot, 1:d] = matrix_to_quat(curve.segments[i][1:d])
-            if self.large:  # one rotation per face: component-major, (S, d + 1, 4, F)
-                q = np.ascontiguousarray(np.moveaxis(q, -1, 2))
-            axis = 1 if self.large else -1  # the components, once a control point is taken
+                if w is None:
+                    q[slot, 1:d] = np.moveaxis(matrix_to_quat(curve.segments[i][1:d]), -1, 1)
+                    continue
+                for c, (k, step) in enumerate(inner_control_steps(i, n, lengths[i], d)):
+                    q[slot, 1 + c] = quat_product_components(
+                        knots[k], rotvec_to_quat_components(step * w[k]))
             for j in range(1, d + 1):  # consecutive control points on one hemisphere
-                flip = np.sum(q[:, j] * q[:, j - 1], axis=axis, keepdims=True) < 0
+                flip = np.sum(q[:, j] * q[:, j - 1], axis=1, keepdims=True) < 0
                 q[:, j] *= np.where(flip, -1.0, 1.0)
+            if not self.large:  # components last for the gathered evaluation
+                q = np.moveaxis(q, 2, -1)
             self.quats[int(d)] = q
             if form != "normalised" or d != 3:  # the normalised cubics need no angles
                 self.arcs[int(d)] = (_arc_components(q[:, :-1], q[:, 1:]) if self.large

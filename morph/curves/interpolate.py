@@ -64,7 +64,7 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..manifolds import Manifold
 from ..types import ArrayLike
-from .composite import PiecewiseBezier, check_times
+from .composite import PiecewiseBezier, check_times, inner_control_steps
 from .tension import curve_tension
 from .velocities import (
     VELOCITY_BUILDERS,
@@ -123,18 +123,13 @@ def assemble_segments(manifold: Manifold, p: np.ndarray, times: np.ndarray,
     Segment i of degree d and length h joins p_i to p_j (j = i + 1, cyclic when closed); its
     inner control points are Exp_{p_i}(h/d w_i) and Exp_{p_j}(-h/d w_j). A quadratic segment
     has only one: the one at its inner end (the first segment's at p_j, the last's at p_i),
-    which is how the 2014 method's open curves end.
+    which is how the 2014 method's open curves end (:func:`inner_control_steps`).
     """
     n, h, w = len(p), np.diff(times), velocities.w
     segments = []
     for i, (hi, d) in enumerate(zip(h, velocities.degrees, strict=True)):
-        j = (i + 1) % n
-        inner = []
-        if d == 3 or i > 0:  # a quadratic first segment has no control point at its start
-            inner.append(manifold.exp(p[i], hi / d * w[i]))
-        if d == 3 or i == 0:  # ... and a quadratic last segment none at its end
-            inner.append(manifold.exp(p[j], -hi / d * w[j]))
-        segments.append(np.stack([p[i], *inner, p[j]]))
+        inner = [manifold.exp(p[k], c * w[k]) for k, c in inner_control_steps(i, n, hi, d)]
+        segments.append(np.stack([p[i], *inner, p[(i + 1) % n]]))
     return segments
 
 
@@ -213,4 +208,4 @@ def interpolate(
     return PiecewiseBezier(manifold, t, assemble_segments(manifold, p, t, velocities),
                            closed=closed, method=method, alpha=velocities.alpha,
                            directions=velocities.directions, tension=tau,
-                           tension_choice=choice)
+                           tension_choice=choice, knot_velocities=velocities.w)

@@ -9,7 +9,8 @@ from .base import Manifold
 
 __all__ = ["SO3", "rotvec_to_matrix", "matrix_to_rotvec", "matrix_to_quat",
            "quat_to_matrix", "quat_components_to_matrix", "rotation_defects",
-           "det3", "det_of_entries", "blockwise", "matmul3", "BLOCK"]
+           "det3", "det_of_entries", "blockwise", "matmul3", "rotvec_to_quat_components",
+           "quat_product_components", "BLOCK"]
 
 #: Rotations whose relative angle is closer than this to pi have no unique Log.
 HALF_TURN_TOL = 1e-9
@@ -159,6 +160,26 @@ def matmul3(a: np.ndarray, b: np.ndarray, transpose_a: bool = False) -> np.ndarr
                 r[3 * i + k] = p[3 * i] * q[k] + p[3 * i + 1] * q[3 + k] + p[3 * i + 2] * q[6 + k]
         out[start : start + BLOCK] = r.T
     return out.reshape(a.shape)
+
+
+def rotvec_to_quat_components(v: np.ndarray) -> np.ndarray:
+    r"""Unit quaternions (4, ...) (x, y, z, w) of rotation vectors given component-first,
+    v (3, ...): :math:`(\tfrac12 \operatorname{sinc}(\theta/2)\, v, \cos(\theta/2))`,
+    θ = |v|, stable at θ = 0 (w >= 0 for θ <= π)."""
+    theta = np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    half = 0.5 * np.sinc(theta / (2 * np.pi))  # sin(θ/2) / θ
+    return np.stack([half * v[0], half * v[1], half * v[2], np.cos(theta / 2)])
+
+
+def quat_product_components(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton products a b of quaternions given component-first (4, ...) (x, y, z, w): the
+    quaternion of the rotation matrix product R_a R_b."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return np.stack([aw * bx + bw * ax + ay * bz - az * by,
+                     aw * by + bw * ay + az * bx - ax * bz,
+                     aw * bz + bw * az + ax * by - ay * bx,
+                     aw * bw - ax * bx - ay * by - az * bz])
 
 
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:

@@ -78,10 +78,10 @@ def _keep_positive(curve: PiecewiseBezier, tol: float = 1e-12) -> PiecewiseBezie
             hangs.append((s, 1, s + 1 if s == 0 else s))
     if not hangs:
         return curve
-    # Usually every control point is positive definite already: one batched check.
-    inner = np.stack([curve.segments[s][c] for s, c, _ in hangs])
-    knots = np.stack([points[k] for _, _, k in hangs])
-    if positive_definite(inner, tol * np.abs(knots).max(axis=(-2, -1))).all():
+    # Usually every control point is positive definite already: checked in place, each
+    # against its knot's size.
+    margin = tol * np.abs(points.reshape(n, -1, 9)).max(axis=-1)  # (knots, faces)
+    if all(positive_definite(curve.segments[s][c], margin[k]).all() for s, c, k in hangs):
         return curve
     scale = np.ones(points.shape[:2])  # (knots, faces)
     segments = [seg.copy() for seg in curve.segments]
@@ -91,7 +91,7 @@ def _keep_positive(curve: PiecewiseBezier, tol: float = 1e-12) -> PiecewiseBezie
             p = points[k]
             b = p + scale[k][:, None, None] * (curve.segments[s][c] - p)
             segments[s][c] = b
-            bad[k] |= ~positive_definite(b, tol * np.abs(p).max(axis=(-2, -1)))
+            bad[k] |= ~positive_definite(b, margin[k])
         if not bad.any():
             break
         scale[bad] = 0.0 if attempt == 10 else scale[bad] / 2
@@ -275,7 +275,7 @@ class DeformationField:
         j0 = self.j0.reshape(-1, 9).T  # (9, F): entry 3 d + m of J0
         self._stretched_slabs = []
         for seg in stretch.segments:
-            entries = seg.reshape(len(seg), -1, 9).transpose(0, 2, 1)  # (d + 1, 9, F)
+            entries = np.ascontiguousarray(seg.reshape(len(seg), -1, 9).transpose(0, 2, 1))
             slab = np.empty(entries.shape)
             for d in range(3):
                 for j in range(3):
