@@ -207,18 +207,23 @@ def quat_components_to_matrix(x: np.ndarray, y: np.ndarray, z: np.ndarray,
 def matrix_to_rotvec(r: np.ndarray) -> np.ndarray:
     """Rotation vectors of rotation matrices, angle in [0, pi], via a quaternion and ``atan2``.
 
-    Accurate at every angle (no ``arccos`` of the trace). Shape (..., 3, 3) -> (..., 3).
+    Accurate at every angle (no ``arccos`` of the trace). Shape (..., 3, 3) -> (..., 3); in
+    cache-sized blocks (:func:`blockwise`).
     """
-    q = matrix_to_quat(np.asarray(r, dtype=float))
-    qv, qw = q[..., :3], q[..., 3:]
-    nv = np.linalg.norm(qv, axis=-1, keepdims=True)
+    return blockwise(r, _rotvec_block)
+
+
+def _rotvec_block(x: np.ndarray) -> np.ndarray:
+    """:func:`matrix_to_rotvec` of the entries x (9, n): components (3, n)."""
+    q = _quat_block(x)
+    qv, qw = q[:3], q[3]
+    nv = np.sqrt(qv[0] * qv[0] + qv[1] * qv[1] + qv[2] * qv[2])
     theta = 2.0 * np.arctan2(nv, qw)
     # theta / |qv| -> 2 / qw (1 - |qv|^2 / (3 qw^2)) as |qv| -> 0.
     small = nv < 1e-6
     safe_w = np.where(small, qw, 1.0)  # the series is only used where |qv| is tiny (qw ~ 1)
     series = 2.0 / safe_w * (1.0 - nv**2 / (3.0 * safe_w**2))
-    factor = np.where(small, series, theta / np.where(small, 1, nv))
-    return factor * qv
+    return np.where(small, series, theta / np.where(small, 1, nv)) * qv
 
 
 class SO3(Manifold):
@@ -251,7 +256,7 @@ class SO3(Manifold):
     def log(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         w = matrix_to_rotvec(matmul3(x, y, transpose_a=True))
-        if np.any(np.pi - np.linalg.norm(w, axis=-1) < HALF_TURN_TOL):
+        if np.any(np.pi - np.sqrt(np.einsum("...i,...i->...", w, w)) < HALF_TURN_TOL):
             raise CutLocusError("SO3.log: the rotations differ by a half-turn, Log is not defined")
         return w
 
