@@ -207,9 +207,16 @@ def curve_tension(manifold: Manifold, points: np.ndarray, times: np.ndarray,
     manifold's inner product there. What ``interpolate(..., tension="auto")`` uses."""
     p = np.asarray(points, dtype=float)
     coords = developed_coordinates(manifold, p, closed)
+    # Each inner product once: the probes' blocks of nearby keyframes overlap (a keyframe is
+    # in up to 2 WINDOW + 1 of them), and one product is a pass over every face.
+    known = np.full((len(p), len(p)), np.nan)
 
     def gram(idx: np.ndarray) -> np.ndarray:
-        q = coords[idx]
-        return np.stack([manifold.inner(p[0], qa, q) for qa in q])
+        for a in idx:
+            missing = idx[np.isnan(known[a, idx])]
+            if missing.size:
+                known[a, missing] = known[missing, a] = manifold.inner(p[0], coords[a],
+                                                                       coords[missing])
+        return known[np.ix_(idx, idx)]
 
     return leave_one_out_tension(gram, np.asarray(times, dtype=float), closed)
