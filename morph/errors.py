@@ -14,6 +14,7 @@ __all__ = [
     "CutLocusError",
     "SingularShapeError",
     "KeyframeError",
+    "DeformationSpaceError",
     "LandmarkFileError",
     "ConvergenceError",
     "UnsafeOutputError",
@@ -50,6 +51,12 @@ class SingularShapeError(MorphError, ValueError):
 
 class KeyframeError(InvalidInputError):
     """A keyframe mesh cannot be read or does not match the other keyframes."""
+
+
+class DeformationSpaceError(KeyframeError):
+    """The keyframes cannot be morphed in the deformation space: faces that turn by nearly a
+    half-turn between keyframes, or collapse, over too much of the surface (``space="auto"``
+    then morphs in Kendall's space)."""
 
 
 class LandmarkFileError(InvalidInputError):

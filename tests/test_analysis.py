@@ -274,18 +274,6 @@ def test_consecutive_turns_match_scipy_rotations():
                                atol=1e-9)
 
 
-def test_suggest_space_rules():
-    from morph.analysis import suggest_space
-    from morph.errors import InvalidInputError as Bad
-
-    far = np.array([[0, 0.3], [0.3, 0]])
-    assert suggest_space([0.0, 0.01], far)[0] == "deformation"
-    assert suggest_space([0.0, 0.3], far)[0] == "kendall"  # edges stretch: not articulated
-    assert suggest_space([0.0, 0.01], far / 100)[0] == "kendall"  # hardly any change
-    with pytest.raises(Bad):
-        suggest_space([0.0], far)
-
-
 def test_edge_length_spread_ignores_scale_and_sees_stretch():
     from morph.geometry import edge_length_spread
 

@@ -457,17 +457,19 @@ def test_unreferenced_vertex_follows_and_does_not_crash():
     assert (img.astype(int).sum(axis=2) < 600).mean() > 0.05  # not shrunk to a dot
 
 
+@pytest.mark.parametrize("space", ["deformation", "kendall"])
 @pytest.mark.parametrize("scale", [1e-30, 1e-150, 1e150, 1e200])
-def test_extreme_coordinate_scales(scale):
+def test_extreme_coordinate_scales(scale, space):
     import warnings
 
     v, f = small_tube(6, 5)
     keys = [bend(v, 0.0), bend(v, 1.0), bend(v, 2.0)]
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        m = MeshMorph([k * scale for k in keys], faces=f)
+        m = MeshMorph([k * scale for k in keys], faces=f, space=space)
         fr = m.frames([0.0, 0.5, 1.0, 2.0])
-        ref = MeshMorph(keys, faces=f).frames([0.0, 0.5, 1.0, 2.0])
+        ref = MeshMorph(keys, faces=f, space=space).frames([0.0, 0.5, 1.0, 2.0])
+    assert m.space == space
     assert np.allclose(fr / scale, ref, atol=1e-12)
 
 
@@ -597,3 +599,20 @@ def test_malformed_keyframe_files(sandbox, capsys):
         assert_refused(capsys, root, ["animate", keys[0], bad, "-o", root / "a.gif", *TINY],
                        "error")
     assert other.exists()
+
+
+def test_stopping_signals_raised_in_finalizers_print_no_traceback():
+    """A signal's exception raised inside a finalizer (VTK objects' __del__) is dropped by
+    Python with a printed traceback: main's unraisable hook keeps stderr to its one line (the
+    signal is recorded and raised where it can land); other unraisables still reach Python's
+    hook."""
+    import types
+
+    from morph.cli.main import quiet_unraisable
+    from morph.errors import Terminated
+
+    seen = []
+    hook = quiet_unraisable(seen.append)
+    for exc in (Terminated(15), KeyboardInterrupt(), RuntimeError("real")):
+        hook(types.SimpleNamespace(exc_value=exc))
+    assert [type(u.exc_value) for u in seen] == [RuntimeError]

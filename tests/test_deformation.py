@@ -120,7 +120,8 @@ def test_bent_tube_keeps_its_edge_lengths():
     blend = (1 - ts)[:, None] * lengths(k0, e) + ts[:, None] * lengths(k1, e)
     errors = {}
     for name, m in [("deformation", MeshMorph([k0, k1], f, space="deformation")),
-                    ("kendall", MeshMorph([k0, k1], f)), ("linear", VertexBlend([k0, k1], f))]:
+                    ("kendall", MeshMorph([k0, k1], f, space="kendall")),
+                    ("linear", VertexBlend([k0, k1], f))]:
         errors[name] = np.abs(lengths(m.frames(ts), e) / blend - 1).max()
     assert errors["deformation"] < 0.01, errors
     assert errors["kendall"] > 0.05 and errors["linear"] > 0.05, errors
@@ -227,7 +228,7 @@ def test_limb_keeps_edges_better_than_every_other_method():
     ts = taus * 4
     err = {}
     for name, m in [("deformation", MeshMorph(keys, faces, space="deformation")),
-                    ("kendall", MeshMorph(keys, faces)),
+                    ("kendall", MeshMorph(keys, faces, space="kendall")),
                     ("vertex-spline", VertexBlend(keys, faces, method="vertex-spline"))]:
         err[name] = np.abs(lengths(m.frames(ts), e) / lengths(truth, e) - 1).mean()
     assert err["deformation"] < 0.5 * err["kendall"] < err["vertex-spline"], err
@@ -242,7 +243,7 @@ def test_deformation_space_errors(generated):
     assert isinstance(m, DeformationMorph) and isinstance(m, MeshMorph)
     assert not isinstance(m, KendallMorph) and not hasattr(m, "shape_curve")
     assert not isinstance(m, SpanMorph)  # no fixed span: the exporter compresses
-    assert isinstance(MeshMorph(keys, faces), SpanMorph)
+    assert isinstance(MeshMorph(keys, faces, space="kendall"), SpanMorph)
     assert m.shapes([0.5]).shape == (1, len(keys[0]), 3)
     assert "space='deformation'" in repr(m)
 
@@ -372,3 +373,62 @@ def test_closed_form_polar_factors_equal_the_svd():
     # the Newton/SVD polar of the same matrices
     r2, s2 = polar(d)
     np.testing.assert_allclose(r, r2, atol=1e-9)
+
+
+def _twisted_tube():
+    """A tube whose top fifth turns by a half-turn: the deformation space refuses it."""
+    v, f = small_tube(12, 30)
+    twisted = v.copy()
+    top = v[:, 2] > 1.6
+    twisted[top] = Rotation.from_rotvec([0, 0, np.pi]).apply(v[top])
+    return [v, twisted], f
+
+
+def test_auto_space_is_deformation_where_it_accepts_the_keyframes_else_kendall():
+    """space='auto' (the default): the deformation morph, equal to asking for it, with the
+    figures it accepted by; Kendall's morph, equal to asking for it, where the deformation
+    space refuses (half-turns), with the refusal as the reason; the same choice every time."""
+    keys, faces = load_keyframes(bundled_paths("limb"))
+    auto = MeshMorph(keys, faces)
+    asked = MeshMorph(keys, faces, space="deformation")
+    assert isinstance(auto, DeformationMorph) and auto.space == "deformation"
+    assert "accepts" in auto.space_reason and "119°" in auto.space_reason
+    assert asked.space_reason == "asked for"
+    ts = np.linspace(0, 4, 9)
+    np.testing.assert_array_equal(auto.frames(ts), asked.frames(ts))
+    assert MeshMorph(keys, faces).space_reason == auto.space_reason  # reproducible
+    keys, faces = _twisted_tube()
+    auto = MeshMorph(keys, faces)
+    assert isinstance(auto, KendallMorph)
+    assert auto.space_reason.startswith("the deformation space refuses these keyframes")
+    assert "half-turn" in auto.space_reason
+    np.testing.assert_array_equal(auto.frames([0.3, 0.7]),
+                                  MeshMorph(keys, faces, space="kendall").frames([0.3, 0.7]))
+    with pytest.raises(KeyframeError, match="half-turn"):
+        MeshMorph(keys, faces, space="deformation")  # asked for: the error, not a fallback
+
+
+def test_info_recommends_what_auto_chooses(tmp_path, capsys):
+    """`morph info` names the space --space auto morphs in and the figures it chose by, for
+    keyframes the deformation space accepts and for ones it refuses; --json the same."""
+    import json
+
+    import trimesh
+
+    from morph.cli import main
+
+    keys, faces = _twisted_tube()
+    twisted = []
+    for j, k in enumerate(keys):
+        twisted.append(tmp_path / f"t{j}.ply")
+        trimesh.Trimesh(k, faces, process=False).export(twisted[-1])
+    for paths, expected in ((bundled_paths("limb"), "deformation"), (twisted, "kendall")):
+        chosen = MeshMorph.from_files(paths)
+        assert chosen.space == expected
+        assert main(["info", *map(str, paths)]) == 0
+        out = capsys.readouterr().out
+        assert (f"Space (--space auto, the default): {expected}, because "
+                f"{chosen.space_reason}") in out
+        assert main(["info", *map(str, paths), "--json"]) == 0
+        doc = json.loads(capsys.readouterr().out)
+        assert doc["suggested_space"] == expected and doc["space_reason"] == chosen.space_reason

@@ -90,7 +90,7 @@ def test_kendall_morph_plays_back_exactly_in_vtk(tmp_path, key_files, suffix):
     """Span targets: VTK's player reproduces frames() at every sample time to float32
     precision, with at most 9K + 3 position targets, and the normals within tolerance."""
     paths, _ = key_files
-    m = MeshMorph.from_files(paths)
+    m = MeshMorph.from_files(paths, space="kendall")
     ts = m.sample_times(40)
     info = export_animation(m, tmp_path / f"a{suffix}", n_frames=40, fps=FPS)
     mt = info.targets
@@ -109,7 +109,7 @@ def test_kendall_morph_plays_back_exactly_in_vtk(tmp_path, key_files, suffix):
 def test_span_file_size_does_not_grow_with_frames(tmp_path, key_files):
     """The targets are fixed: more frames only add their weights (4 bytes per target)."""
     paths, _ = key_files
-    m = MeshMorph.from_files(paths)
+    m = MeshMorph.from_files(paths, space="kendall")
     a = export_animation(m, tmp_path / "a.glb", n_frames=100, fps=FPS, targets="span")
     b = export_animation(m, tmp_path / "b.glb", n_frames=400, fps=FPS, targets="span")
     ta, tb = a.targets, b.targets
@@ -127,7 +127,7 @@ def test_gltf_is_valid_per_the_specification(tmp_path, key_files):
     weights give the frames."""
     pygltflib = pytest.importorskip("pygltflib")
     paths, uv = key_files
-    m = MeshMorph.from_files(paths)
+    m = MeshMorph.from_files(paths, space="kendall")
     info = export_animation(m, tmp_path / "a.glb", n_frames=30, fps=FPS, targets="span")
     g = pygltflib.GLTF2().load(str(info.path))
     assert g.asset.version == "2.0"
@@ -359,11 +359,14 @@ def test_usd_point_cache_reads_back_with_pxr(tmp_path, key_files, suffix):
 def test_export_command(tmp_path, key_files, capsys):
     paths, _ = key_files
     args = ["export", *map(str, paths)]
-    assert main([*args, "-o", str(tmp_path / "a.glb"), "--duration", "5", "--fps", "10"]) == 0
+    assert main([*args, "-o", str(tmp_path / "a.glb"), "--duration", "5", "--fps", "10",
+                 "--space", "kendall"]) == 0
     out = capsys.readouterr().out
     assert "51 frames at 10 fps" in out and "span (exact)" in out
     assert main([*args, "-o", str(tmp_path / "d.glb"), "--space", "deformation",
                  "--tolerance", "1e-3"]) == 0
+    assert "compressed" in capsys.readouterr().out
+    assert main([*args, "-o", str(tmp_path / "auto.glb")]) == 0  # auto: deformation here
     assert "compressed" in capsys.readouterr().out
     assert main([*args, "-o", str(tmp_path / "x.fbx")]) == 2
     assert "unknown output format .fbx" in capsys.readouterr().err
@@ -454,7 +457,7 @@ def test_texture_seams_are_kept(tmp_path):
     for j, k in enumerate(keys):
         paths.append(tmp_path / f"s-{j}.obj")
         _seamed_obj(paths[-1], k, 8, 6)
-    m = MeshMorph.from_files(paths)
+    m = MeshMorph.from_files(paths, space="kendall")
     np.testing.assert_array_equal(m.faces, f)
     tex = m.texture
     assert tex is not None and tex.per_vertex is None and len(tex.vertex) == m.n_vertices + 6
@@ -480,7 +483,7 @@ def test_texture_seams_are_kept(tmp_path):
                                tex.uv[tex.faces], atol=1e-6)
     # OBJ sequence: vertices in order, coordinates per corner, read back the same
     files = export_morph(m, tmp_path / "seq", n_frames=2, fmt="obj")
-    back = MeshMorph.from_files([files[0], files[1]])
+    back = MeshMorph.from_files([files[0], files[1]], space="kendall")
     np.testing.assert_allclose(back.keyframes, frames[[0, -1]], atol=1e-8)
     np.testing.assert_allclose(back.texture.uv[back.texture.faces], tex.uv[tex.faces],
                                atol=1e-9)

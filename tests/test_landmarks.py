@@ -268,7 +268,7 @@ def test_3d_landmark_morph_equals_the_mesh_morph_of_the_points():
 
     xs = _specimens(dim=3, k=10)
     faces = np.array([[0, i, i + 1] for i in range(1, 9)])  # a fan over every point
-    mm = MeshMorph(list(xs), faces, weights="uniform", pose="fixed")
+    mm = MeshMorph(list(xs), faces, weights="uniform", pose="fixed", space="kendall")
     lm = LandmarkMorph(xs)
     ts = np.linspace(0, 4, 23)
     space = KendallShapes(10, 3)

@@ -91,7 +91,7 @@ def test_frames_equal_the_full_array_oracle(generated, method, closed):
     """frames() (each segment's frames one GEMM on its local span) equals the straightforward
     evaluation on full vertex arrays, in float64 and float32, for sorted times, shuffled
     times (runs of one frame per segment), the knots, and one frame at a time."""
-    m = MeshMorph(*generated, method=method, closed=closed)
+    m = MeshMorph(*generated, method=method, closed=closed, space="kendall")
     rng = np.random.default_rng(3)
     ts = np.concatenate([m.times, np.linspace(m.times[0], m.times[-1], 61)])
     shuffled = rng.permutation(ts)
@@ -174,8 +174,8 @@ def test_fixed_pose_shapes_ignore_rigid_motions(generated, method):
     for j, k in enumerate(keys):
         r, _, b = _similarity(10 + j)
         moved.append(k @ r + 5 * b)
-    m1 = MeshMorph(keys, faces, method=method, pose="fixed")
-    m2 = MeshMorph(moved, faces, method=method, pose="fixed")
+    m1 = MeshMorph(keys, faces, method=method, pose="fixed", space="kendall")
+    m2 = MeshMorph(moved, faces, method=method, pose="fixed", space="kendall")
     space = KendallShapes(len(keys[0]), weights=m1.weights)
     ts = np.linspace(0, 3, 19)
     f1, f2 = m1.frames(ts), m2.frames(ts)
@@ -193,7 +193,7 @@ def test_fixed_pose_shapes_ignore_rigid_motions(generated, method):
 @pytest.mark.parametrize("pose", ["interpolate", "fixed"])
 def test_two_keyframes_follow_the_shape_geodesic(generated, method, pose):
     keys, faces = generated
-    m = MeshMorph([keys[0], keys[3]], faces, method=method, pose=pose)
+    m = MeshMorph([keys[0], keys[3]], faces, method=method, pose=pose, space="kendall")
     space = KendallShapes(len(keys[0]), weights=m.weights)
     k0, k1 = space.project(keys[0]), space.project(keys[3])
     d = space.dist(k0, k1)
@@ -212,7 +212,7 @@ def test_half_turn_keeps_size_while_linear_collapses(generated):
     # a half-turn about an axis across the tube: a linear blend squashes it onto that axis
     k1 = Rotation.from_rotvec([np.pi, 0, 0]).apply(keys[1] - keys[1].mean(0)) + [0.5, 0, 0]
     ts = np.linspace(0, 1, 41)
-    m = MeshMorph([k0, k1], faces)
+    m = MeshMorph([k0, k1], faces, space="kendall")
     lin = VertexBlend([k0, k1], faces, method="linear")
     radii = _weighted_rms_radius(np.stack([k0, k1]), m.weights)
     r_morph = _weighted_rms_radius(m.frames(ts), m.weights)
@@ -324,7 +324,7 @@ def test_small_generated_mesh_helper_is_valid():
 
 def test_attributes_decompose_each_keyframe(generated):
     keys, faces = generated
-    m = MeshMorph(keys, faces)
+    m = MeshMorph(keys, faces, space="kendall")
     for j, k in enumerate(keys):
         rebuilt = m.centroids[j] + m.sizes[j] * m.aligned_preshapes[j] @ m.orientations[j]
         np.testing.assert_allclose(rebuilt, k, atol=1e-12)
@@ -355,7 +355,7 @@ def test_pose_curves_against_scipy(generated, closed):
     times = np.array([0.0, 0.7, 1.5, 2.0, 3.1][: len(keys) + closed])
     dense = np.linspace(times[0], times[-1], 97)
     for method in ("optimal", "geodesic"):
-        m = MeshMorph(keys, faces, times=times, method=method, closed=closed)
+        m = MeshMorph(keys, faces, times=times, method=method, closed=closed, space="kendall")
         w = m.weights
         x = np.stack(keys)
         c = np.einsum("n,knd->kd", w, x)

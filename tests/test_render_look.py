@@ -173,7 +173,9 @@ def test_labels_name_the_space_and_method():
     from morph.render.scene import morph_label
 
     keys = bundled_paths("tube")
-    assert morph_label(MeshMorph.from_files(keys)) == "Kendall shape space (optimal)"
+    assert morph_label(MeshMorph.from_files(keys, space="kendall")) == (
+        "Kendall shape space (optimal)")
+    assert morph_label(MeshMorph.from_files(keys)) == "deformation space (optimal)"  # auto
     assert morph_label(MeshMorph.from_files(keys, space="deformation", method="geodesic")) == (
         "deformation space (geodesic)")
     assert morph_label(VertexBlend.from_files(keys, method="vertex-spline")) == (

@@ -41,7 +41,7 @@ def test_many_keyframes_are_reproduced_and_the_band_stays_bounded():
     oracle, each segment's basis has at most 4 control points whatever K, and the development
     band is far narrower than K."""
     keys, faces = _walk(80)
-    m = MeshMorph(keys, faces)
+    m = MeshMorph(keys, faces, space="kendall")
     np.testing.assert_allclose(m.frames(m.times), np.stack(keys), atol=1e-9)
     ts = np.linspace(0, 79, 37)
     np.testing.assert_allclose(m.frames(ts), m.reference_frames(ts), atol=1e-11)

@@ -136,13 +136,13 @@ def test_too_few_keyframes_cannot_tell_and_take_the_fallback():
 
 def test_auto_tension_of_a_mesh_morph(generated):
     keys, faces = generated
-    m = MeshMorph(keys, faces, tension="auto", closed=False)
+    m = MeshMorph(keys, faces, tension="auto", closed=False, space="kendall")
     assert set(m.tension_choices) >= {"shape", "size", "position", "orientation"}
     for i, t in enumerate(m.times):
         np.testing.assert_allclose(m.frame(t), keys[i], atol=1e-9 * np.abs(keys[i]).max())
-    m2 = MeshMorph(keys, faces, tension="auto", closed=False)
+    m2 = MeshMorph(keys, faces, tension="auto", closed=False, space="kendall")
     np.testing.assert_array_equal(m.frames([0.3, 1.7]), m2.frames([0.3, 1.7]))
     d = MeshMorph(keys, faces, tension="auto", space="deformation")
     assert "shape" in d.tension_choices  # one tension for the field, from its vertices
     with pytest.raises(InvalidInputError, match="tension"):
-        MeshMorph(keys, faces, tension="loose")
+        MeshMorph(keys, faces, tension="loose", space="kendall")

@@ -11,9 +11,8 @@ from .group_tests import MeanShapeTest, ProcrustesANOVA, mean_shape_test, procru
 from .mean import ConvergenceWarning, FrechetMean, frechet_mean
 from .pca import TangentPCA, tangent_pca
 from .procrustes import SCALINGS, Procrustes, procrustes
-from .suggest import suggest_space
 
 __all__ = ["shape_distance", "distance_matrix", "DISTANCE_KINDS", "align", "Similarity",
            "consecutive_turns", "frechet_mean", "FrechetMean", "ConvergenceWarning",
-           "tangent_pca", "TangentPCA", "procrustes", "Procrustes", "SCALINGS", "suggest_space",
+           "tangent_pca", "TangentPCA", "procrustes", "Procrustes", "SCALINGS",
            "mean_shape_test", "MeanShapeTest", "procrustes_anova", "ProcrustesANOVA"]

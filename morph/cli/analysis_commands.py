@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis import consecutive_turns, suggest_space
+from ..analysis import consecutive_turns
 from ..errors import MorphError
 from ..geometry import edge_length_spread
 from .inputs import keyframe_inputs, names_landmark_files, plural, reader_options
@@ -31,6 +31,7 @@ def cmd_info(args) -> int:
                              "weighted uniformly (--weights uniform)")
         configs, names = landmark_shapes(args.keyframes, **reader_options(args))
         vertices, faces, w, weighting = list(configs), None, None, "uniform"
+        items = None
     else:
         items, faces, names = keyframe_inputs(args.keyframes, args.shape_keys)
         vertices, faces = load_keyframes(items, faces)
@@ -47,9 +48,10 @@ def cmd_info(args) -> int:
     sizes = space.centroid_size(stack - space.centroid(stack)[:, None, :])
     spread = None if landmarks else edge_length_spread(vertices, faces)
     turns = consecutive_turns(stack, weights=w)
+    auto = None if landmarks else _auto_space(items, faces, args)
     if args.json or args.csv:
         return _info_table(args, names, d, to_mean, sizes, mean, spread, landmarks, k, dim,
-                           faces, weighting, turns)
+                           faces, weighting, turns, auto)
     if landmarks:
         print(f"{len(vertices)} specimens, {k} landmarks in {dim}-D")
     else:
@@ -89,9 +91,18 @@ def cmd_info(args) -> int:
     if spread is not None:
         print("\nEdge lengths against the first keyframe (mean |l/l0 - 1|): "
               + " ".join(f"{100 * x:.1f}%" for x in spread))
-        space_name, reason = suggest_space(spread, d)
-        print(f"Suggested space: {space_name} ({reason})")
+        print(f"Space (--space auto, the default): {auto[0]}, because {auto[1]}")
     return 0
+
+
+def _auto_space(items, faces, args) -> tuple[str, str]:
+    """The space ``--space auto`` morphs these keyframes in, and why (the figures it chose
+    by): the morph itself is built from the same inputs, as ``animate`` would (so that its
+    messages name the same files)."""
+    from ..morphs import MeshMorph
+
+    morph = MeshMorph(items, faces, weights=args.weights)
+    return morph.space, morph.space_reason
 
 
 #: ``info`` prints the table of all pairwise distances for at most this many shapes.
@@ -107,7 +118,7 @@ TURN_WARNING = 150.0
 
 
 def _info_table(args, names, d, to_mean, sizes, mean, spread, landmarks, k, dim, faces,
-                weighting, turns) -> int:
+                weighting, turns, auto) -> int:
     """``info --json`` (everything, one object) or ``--csv`` (one row per shape)."""
     import csv
     import json
@@ -122,7 +133,7 @@ def _info_table(args, names, d, to_mean, sizes, mean, spread, landmarks, k, dim,
                                 "variance": mean.variance}}
         if spread is not None:
             doc["edge_length_spread"] = spread.tolist()
-            doc["suggested_space"] = suggest_space(spread, d)[0]
+            doc["suggested_space"], doc["space_reason"] = auto
         print(json.dumps(doc, indent=2))
         return 0
     w = csv.writer(sys.stdout, lineterminator="\n")

@@ -7,7 +7,6 @@ import math
 
 from ..errors import MorphError
 from ..morphs.base import MAX_FRAMES
-from ..morphs.mesh_morph import SPACES
 from .inputs import (
     build_morph,
     human_bytes,
@@ -62,7 +61,7 @@ def _export_landmarks(args) -> int:
     suffix = args.output.suffix.lower()
     if suffix not in (".tps", ".csv", ".tsv"):
         raise MorphError(f"{args.output}: landmark morphs are written as .tps, .csv or .tsv")
-    if args.space != SPACES[0] or args.targets is not None or args.tolerance is not None:
+    if args.space == "deformation" or args.targets is not None or args.tolerance is not None:
         raise MorphError("--space, --targets and --tolerance are for meshes")
     AtomicFile(args.output, inputs=args.keyframes).discard()  # checked before any work
     configs, _ = landmark_shapes(args.keyframes, **reader_options(args))

@@ -34,6 +34,17 @@ def _raise_interrupt(signum, frame):
     raise KeyboardInterrupt
 
 
+def quiet_unraisable(previous):
+    """sys.unraisablehook that drops the stopping signals' exceptions: raised by the handlers
+    above inside a finalizer (a VTK object's __del__), Python would print them with a
+    traceback; they are recorded by note_signal, and check_signals raises them where they
+    land."""
+    def hook(unraisable):
+        if not isinstance(unraisable.exc_value, Terminated | KeyboardInterrupt):
+            previous(unraisable)
+    return hook
+
+
 def main(argv: list[str] | None = None) -> int:
     # Library log records (e.g. matplotlib's font cache) would reach stderr through logging's
     # last-resort handler: a successful run prints only its result.
@@ -55,6 +66,8 @@ def main(argv: list[str] | None = None) -> int:
             previous[sig] = signal.signal(sig, handler)
         except ValueError:  # not the main thread: leave the signals alone
             pass
+    unraisable = sys.unraisablehook
+    sys.unraisablehook = quiet_unraisable(unraisable)
     try:
         with warnings.catch_warnings():
             # A successful run prints only its result: numerical or library warnings are
@@ -80,6 +93,7 @@ def main(argv: list[str] | None = None) -> int:
         name = signal.Signals(exc.signum).name
         return _fail(args, f"terminated by {name}, no output written", 128 + exc.signum)
     finally:
+        sys.unraisablehook = unraisable
         for sig, handler in previous.items():
             signal.signal(sig, handler)
 

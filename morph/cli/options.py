@@ -12,7 +12,7 @@ from ..errors import InvalidInputError
 from ..morphs.base import MAX_FRAMES, WEIGHTS
 from ..morphs.blend import BLENDS
 from ..morphs.factory import ALL_METHODS
-from ..morphs.mesh_morph import POSES, SPACES
+from ..morphs.mesh_morph import POSES, SPACE_OPTIONS, SPACES
 from ..render import UP_AXES, Camera, RenderStyle
 from ..render.color_fields import COLOR_FIELDS
 from ..render.framing import FRAMINGS
@@ -162,9 +162,11 @@ def add_morph_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--times", type=_times, metavar="T0,T1,...",
                    help="keyframe times (default 0,1,2,...; one more with --closed)")
     g.add_argument("--closed", action="store_true", help="loop back to the first keyframe")
-    g.add_argument("--space", default=SPACES[0], choices=SPACES,
-                   help="shape space: kendall (global similarity removed) or deformation "
-                        "(per-face rotations and stretches: limbs keep their length)")
+    g.add_argument("--space", default="auto", choices=SPACE_OPTIONS,
+                   help="shape space: kendall (global similarity removed), deformation "
+                        "(per-face rotations and stretches: limbs keep their length), or auto "
+                        "(the default: deformation wherever it accepts the keyframes, else "
+                        "kendall; `morph info` says which)")
     g.add_argument("--tension", type=_tension, metavar="T|auto",
                    help="scale the velocity at every keyframe by 1 - T, T in [0, 1]: 0 (the "
                         "default) is the smooth spline, 1 stops at each keyframe (no "

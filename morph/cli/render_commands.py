@@ -9,7 +9,6 @@ import numpy as np
 
 from ..errors import MorphError
 from ..morphs.blend import BLENDS
-from ..morphs.mesh_morph import SPACES
 from .inputs import (
     DEMO_SET,
     build_compare,
@@ -71,7 +70,7 @@ def _animate_landmarks(args) -> int:
     from ..morphs.landmark import LandmarkMorph
     from ..render import open_writer, render_landmarks
 
-    if args.space != SPACES[0] or args.compare == "deformation":
+    if args.space == "deformation" or args.compare == "deformation":
         raise MorphError("the deformation space needs meshes (faces); landmarks morph in "
                          "Kendall shape space")
     if args.shape_keys is not None:

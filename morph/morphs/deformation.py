@@ -38,7 +38,7 @@ from functools import cached_property
 import numpy as np
 
 from ..curves import BernsteinCurve, PiecewiseBezier, QuaternionCurve, bernstein
-from ..errors import KeyframeError
+from ..errors import DeformationSpaceError
 from ..manifolds import SO3, SPD, Euclidean, Power, rotation_from_cross
 from ..manifolds.so3 import matrix_to_rotvec
 from ..manifolds.spd import positive_definite
@@ -233,6 +233,14 @@ class DeformationField:
         Whether the morph loops (the last keyframe is then followed by the first).
     labels : sequence of str
         Names of the keyframes, for error messages.
+
+    Attributes
+    ----------
+    valid : ndarray of bool, shape (M,)
+        The faces the solve uses (the others follow their neighbours).
+    acceptance : str
+        What the space accepted, in figures: the largest turn of a face between keyframes
+        and the share of the area left to neighbours (``space="auto"`` reports it).
     """
 
     def __init__(self, keyframes: np.ndarray, faces: np.ndarray, curve_through: Callable,
@@ -247,8 +255,8 @@ class DeformationField:
         self.n_vertices = n
         x0 = keyframes[0]
         area = igl.doublearea(x0, faces) / 2
-        rotations, stretches, self.valid = self._polar_parts(keyframes, faces, area, closed,
-                                                            labels)
+        rotations, stretches, self.valid, self.acceptance = self._polar_parts(
+            keyframes, faces, area, closed, labels)
         # Cubic segments as normalised quaternion Béziers with the slerp curve's end points
         # and velocities: C1 at the same junctions, no trigonometry per face and frame.
         self.rotation_curve = QuaternionCurve(
@@ -290,15 +298,16 @@ class DeformationField:
         try:
             self.solver = splu(laplacian[self.free][:, self.free].tocsc())
         except RuntimeError as exc:  # pragma: no cover - a singular system despite the pins
-            raise KeyframeError(f"the deformation space's system cannot be factorised ({exc})"
-                                ) from None
+            raise DeformationSpaceError(
+                f"the deformation space's system cannot be factorised ({exc})") from None
         means = np.stack([_component_means(y, self.labels) for y in keyframes])
         self.mean_curve = curve_through(means, Euclidean(*means.shape[1:]),
                                         name="components")
 
     @staticmethod
     def _polar_parts(keyframes, faces, area, closed: bool, labels):
-        """Per-face rotations and stretches (K, F, 3, 3), and which faces the solve uses.
+        """Per-face rotations and stretches (K, F, 3, 3), which faces the solve uses, and what
+        was accepted, in figures (a sentence).
 
         A face is left out of the solve (weight 0, identity rotation and stretch) when it has
         no area in the reference, collapses to no area in a keyframe (under DEGENERATE_AREA of
@@ -319,7 +328,7 @@ class DeformationField:
         collapsed = (keys.area <= DEGENERATE_AREA * ref.area) & valid
         if area[collapsed.any(axis=0)].sum() > MAX_DROPPED_AREA * total:
             j = int(np.argmax(collapsed.sum(axis=1)))
-            raise KeyframeError(
+            raise DeformationSpaceError(
                 f"{_label(labels, j)}: {int(collapsed[j].sum())} faces collapse to no area; "
                 "the deformation space needs faces that keep some area (use space='kendall')")
         valid &= ~collapsed.any(axis=0)
@@ -334,7 +343,7 @@ class DeformationField:
             j = int(np.argmax(turning.sum(axis=1)))
             rel = np.swapaxes(rotations[j], -1, -2) @ nxt[j]
             angle = np.linalg.norm(matrix_to_rotvec(rel[turning[j]]), axis=-1)
-            raise KeyframeError(
+            raise DeformationSpaceError(
                 f"between {_label(labels, j)} and {_label(labels, (j + 1) % len(keyframes))}, "
                 f"{int(turning[j].sum())} faces turn by nearly a half-turn "
                 f"({np.degrees(angle.max()):.0f}°), where the direction of turning is "
@@ -342,7 +351,19 @@ class DeformationField:
         valid &= ~turning.any(axis=0)
         rotations[:, ~valid] = np.eye(3)
         stretches[:, ~valid] = np.eye(3)
-        return rotations, stretches, valid
+        # What the space accepted, in figures: the largest turn of a face it follows (from
+        # its rotation vector: accurate at small angles), and the area left to neighbours.
+        turn = 0.0
+        if valid.any() and len(nxt):
+            pair, face = np.unravel_index(np.argmin(np.where(valid, cos, np.inf)), cos.shape)
+            rel = rotations[pair, face].T @ nxt[pair, face]
+            turn = float(np.degrees(np.linalg.norm(matrix_to_rotvec(rel))))
+        dropped = float(area[~valid].sum() / total) if total > 0 else 0.0
+        acceptance = (f"the largest turn of a face between keyframes is {turn:.0f}° (refused "
+                      f"from {np.degrees(HALF_TURN_LIMIT):.0f}°), {100 * dropped:.2g}% of the "
+                      f"area is left to its neighbours (refused above "
+                      f"{100 * MAX_DROPPED_AREA:.0f}%)")
+        return rotations, stretches, valid, acceptance
 
     @cached_property
     def stretched_reference(self) -> BernsteinCurve:

@@ -38,7 +38,11 @@ class DeformationMorph(PosedMorph):
     space = "deformation"
 
     def _build_shape(self) -> None:
-        keyframes = self.aligned_preshapes * self.sizes[:, None, None]
+        # At the keyframes' own sizes relative to the largest (the field is equivariant under
+        # scale; areas and the Poisson system then stay far from under- and overflow whatever
+        # the units: coordinates of 1e-150 or 1e200 work), scaled back in the frames.
+        self.unit = float(self.sizes.max())
+        keyframes = self.aligned_preshapes * (self.sizes / self.unit)[:, None, None]
         curve_through = self.curve_through
         if isinstance(self.tension, str):
             # "auto": each per-face curve takes the tension that both its own values and the
@@ -62,5 +66,5 @@ class DeformationMorph(PosedMorph):
     def _compute_frames(self, ts: np.ndarray, dtype: np.dtype) -> np.ndarray:
         idx, s = segment_index(self.times, self.closed, ts)
         _, rot, centre = self._pose(idx, s)
-        local = self.deformation.vertices(ts)
+        local = self.deformation.vertices(ts) * self.unit
         return (centre[:, None, :] + local @ rot).astype(dtype, copy=False)

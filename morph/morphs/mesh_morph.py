@@ -4,6 +4,16 @@
 :class:`~morph.morphs.kendall.KendallMorph` (shape space: global similarity removed) and
 ``space="deformation"`` a :class:`~morph.morphs.deformation_morph.DeformationMorph` (per-face
 rotations and stretches, for articulated motion). Both are instances of :class:`MeshMorph`.
+
+``space="auto"`` (the default) is the deformation space wherever it accepts the keyframes,
+else Kendall's, and says why in ``space_reason``. Measured on eight captured animations at
+26 keyframe spacings (``benchmarks/RESULTS.md``, "Captured motion"), held-out frames: the
+deformation space is within 2% of the best of linear, vertex spline, Kendall and deformation
+in 16 configurations (Kendall: 13), 4.9% behind the best on average (geometric mean;
+Kendall: 5.9%), at most 24% behind (Kendall: 53%), and its edge-length error is the best's
+(Kendall: 1.7x). Kendall's space is chosen when the deformation space refuses: faces that
+turn by nearly a half-turn between keyframes, or that collapse, over more than 1% of the
+area. Its one measured loss: a melting horse (non-articulated), 14-24% behind Kendall.
 """
 
 from __future__ import annotations
@@ -12,16 +22,18 @@ import abc
 import os
 from collections.abc import Iterable
 
-from ..errors import InvalidInputError
+from ..errors import DeformationSpaceError, InvalidInputError
 from .deformation_morph import DeformationMorph
 from .kendall import KendallMorph
 from .pose import POSES
 
-__all__ = ["MeshMorph", "SPACES", "POSES"]
+__all__ = ["MeshMorph", "SPACES", "SPACE_OPTIONS", "POSES"]
 
 #: The spaces, and the class of each.
 SPACE_CLASSES = {"kendall": KendallMorph, "deformation": DeformationMorph}
 SPACES = tuple(SPACE_CLASSES)
+#: What ``space=`` takes: a space, or "auto" (the default; see the module docstring).
+SPACE_OPTIONS = ("auto", *SPACES)
 
 
 class MeshMorph(abc.ABC):  # noqa: B024 - a factory and a type, no abstract methods
@@ -34,9 +46,11 @@ class MeshMorph(abc.ABC):  # noqa: B024 - a factory and a type, no abstract meth
         :func:`~morph.io.load_keyframes`).
     faces : array_like, shape (M, 3), optional
         Needed when the keyframes are plain arrays.
-    space : {"kendall", "deformation"}, default: "kendall"
-        Kendall shape space (:class:`~morph.morphs.kendall.KendallMorph`) or the deformation
-        space (:class:`~morph.morphs.deformation_morph.DeformationMorph`).
+    space : {"auto", "kendall", "deformation"}, default: "auto"
+        Kendall shape space (:class:`~morph.morphs.kendall.KendallMorph`), the deformation
+        space (:class:`~morph.morphs.deformation_morph.DeformationMorph`), or "auto": the
+        deformation space where it accepts the keyframes, else Kendall's (see the module
+        docstring); the morph's ``space_reason`` says which and why.
     **options
         ``times``, ``method``, ``closed``, ``weights``, ``pose``, ``tension``: see
         :class:`~morph.morphs.kendall.KendallMorph`.
@@ -46,15 +60,28 @@ class MeshMorph(abc.ABC):  # noqa: B024 - a factory and a type, no abstract meth
     >>> from morph import MeshMorph, example_keyframes
     >>> m = MeshMorph.from_files(example_keyframes("tube"))
     >>> type(m).__name__, isinstance(m, MeshMorph)
-    ('KendallMorph', True)
+    ('DeformationMorph', True)
     >>> m.frames(m.sample_times(60)).shape
     (60, 3074, 3)
     """
 
-    def __new__(cls, keyframes, faces=None, *, space: str = "kendall", **options):
-        if space not in SPACE_CLASSES:
-            raise InvalidInputError(f"`space` must be one of {', '.join(SPACES)}, got {space!r}")
-        return SPACE_CLASSES[space](keyframes, faces, **options)
+    def __new__(cls, keyframes, faces=None, *, space: str = "auto", **options):
+        if space not in SPACE_OPTIONS:
+            raise InvalidInputError(
+                f"`space` must be one of {', '.join(SPACE_OPTIONS)}, got {space!r}")
+        if space != "auto":
+            morph = SPACE_CLASSES[space](keyframes, faces, **options)
+            morph.space_reason = "asked for"
+            return morph
+        try:
+            morph = DeformationMorph(keyframes, faces, **options)
+        except DeformationSpaceError as exc:  # the deformation space's own refusals only
+            morph = KendallMorph(keyframes, faces, **options)
+            morph.space_reason = f"the deformation space refuses these keyframes: {exc}"
+            return morph
+        morph.space_reason = ("the deformation space accepts the keyframes: "
+                              + morph.deformation.acceptance)
+        return morph
 
     @classmethod
     def from_files(cls, paths: Iterable[str | os.PathLike], **options):

@@ -85,6 +85,8 @@ class PosedMorph(KeyframeMorph):
 
     #: The space's name (MeshMorph's ``space=``).
     space: str = ""
+    #: Why this space: "asked for", or what ``space="auto"`` chose it by (set by MeshMorph).
+    space_reason: str = ""
 
     def __init__(self, keyframes: Sequence[MeshLike], faces: ArrayLike | None = None, *,
                  times: ArrayLike | None = None, method: str = "optimal", closed: bool = False,
