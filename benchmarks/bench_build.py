@@ -1,6 +1,6 @@
 """Building a morph against the number of keyframes (issue 23): deformation beside Kendall.
 
-    python benchmarks/bench_build.py [--repeat 3]
+    python benchmarks/bench_build.py [--repeat 3] [--tension 0|auto]
 
 Keyframes every 4th frame of the crane walking capture (10,002 vertices; see captures.py), or
 of the generated tube with 10,000 vertices when the capture is not cached: K = 7, 13, 25, 49
@@ -25,7 +25,9 @@ from morph import MeshMorph
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--tension", default="0", help="both morphs' tension: a number or auto")
     args = ap.parse_args()
+    tension = args.tension if args.tension == "auto" else float(args.tension)
     data = load_capture("crane")
     if data is None:
         print("crane not cached: the generated tube instead")
@@ -34,7 +36,7 @@ def main() -> None:
     else:
         vertices, faces, _ = data
         keys, source = list(vertices[::4]), "crane, every 4th frame"
-    print(f"{source}: {len(keys[0])} vertices, {len(faces)} faces")
+    print(f"{source}: {len(keys[0])} vertices, {len(faces)} faces, tension {args.tension}")
     print("| K | Kendall build s | deformation build s | ratio of bests | median ratio of "
           "pairs | deformation s per keyframe |")
     print("|---|---|---|---|---|---|")
@@ -46,9 +48,9 @@ def main() -> None:
         pairs = []
         for _ in range(args.repeat):
             start = time.perf_counter()
-            MeshMorph(part, faces)
+            MeshMorph(part, faces, space="kendall", tension=tension)
             mid = time.perf_counter()
-            MeshMorph(part, faces, space="deformation")
+            MeshMorph(part, faces, space="deformation", tension=tension)
             pairs.append((mid - start, time.perf_counter() - mid))
         kendall, deform = min(p[0] for p in pairs), min(p[1] for p in pairs)
         ratio = statistics.median(d / k_ for k_, d in pairs)

@@ -51,7 +51,7 @@ def limb_quality() -> None:
     print("|---|---|---|---|")
     for name, m in [("linear blend", VertexBlend(keys, faces, method="linear")),
                     ("vertex spline", VertexBlend(keys, faces, method="vertex-spline")),
-                    ("Kendall (optimal)", MeshMorph(keys, faces)),
+                    ("Kendall (optimal)", MeshMorph(keys, faces, space="kendall")),
                     ("deformation (optimal)", MeshMorph(keys, faces, space="deformation"))]:
         t = best_time(lambda m=m: m.frames(ts), repeat=3)
         x = m.frames(ts)

@@ -73,7 +73,8 @@ def run(frames: int) -> list[tuple]:
             for camera in ("steady", "follow"):
                 out = Path(tmp) / f"{name}-{camera}".replace(" ", "-")
                 code = main(["animate", *args, "-o", str(out), "--frames", str(frames),
-                             "--size", f"{size[0]}x{size[1]}", "--camera", camera, "--quiet"])
+                             "--size", f"{size[0]}x{size[1]}", "--camera", camera, "--quiet",
+                             "--space", "kendall"])
                 assert code == 0, (name, camera)
                 fills, clipped = subject_fills(out, panels, panels > 1)
                 frame = fills.reshape(-1, panels).max(axis=1)

@@ -23,7 +23,7 @@ from morph import MeshMorph, VertexBlend
 
 def frames_vs_linear_and_reference() -> None:
     keys, faces = tube_keyframes(100_000, 6)
-    m = MeshMorph(keys, faces)
+    m = MeshMorph(keys, faces, space="kendall")
     n = m.n_vertices
     ts = m.sample_times(300)
     lin = VertexBlend(keys, faces, method="linear")
@@ -49,7 +49,7 @@ def build_scaling() -> None:
     base = None
     for n in (25_000, 50_000, 100_000, 200_000):
         keys, faces = tube_keyframes(n, 10)
-        t = best_time(lambda k=keys, f=faces: MeshMorph(k, f), repeat=3)
+        t = best_time(lambda k=keys, f=faces: MeshMorph(k, f, space="kendall"), repeat=3)
         base = base or t / len(keys[0])
         print(f"  N = {len(keys[0]):7d}: {t:7.3f} s  ({t / len(keys[0]) * 1e6:.2f} us / vertex, "
               f"{t / len(keys[0]) / base:.2f}x the per-vertex cost at 25k)")
@@ -57,7 +57,7 @@ def build_scaling() -> None:
 
 def lazy_memory() -> None:
     keys, faces = tube_keyframes(100_000, 6)
-    m = MeshMorph(keys, faces)
+    m = MeshMorph(keys, faces, space="kendall")
     m.frames(m.sample_times(2))  # kernels loaded before measuring
     print("Peak memory of iter_frames (chunk 16), N = 100,000, beyond the morph itself:")
     for f in (30, 3000):

@@ -92,7 +92,8 @@ def main_bench() -> None:
         for suffix in (".mp4", ".gif"):
             for shading in (["--flat"], []):
                 args = ["animate", *map(str, paths), "-o", str(tmp / f"m{suffix}"), "--frames",
-                        str(N_FRAMES), "--size", f"{SIZE[0]}x{SIZE[1]}", "--quiet", *shading]
+                        str(N_FRAMES), "--size", f"{SIZE[0]}x{SIZE[1]}", "--quiet",
+                        "--space", "kendall", *shading]
                 t_bare = bare_loop(frames, faces, tmp / f"bare{suffix}", camera)
                 start = time.perf_counter()
                 assert main(args) == 0

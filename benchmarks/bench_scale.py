@@ -38,7 +38,7 @@ def build() -> None:
     for k in (10, 50, 100, 400, 1000):
         keys, faces = tube_keyframes(500, k, seed=1)
         start = time.perf_counter()
-        m = MeshMorph(keys, faces)
+        m = MeshMorph(keys, faces, space="kendall")
         times[k] = time.perf_counter() - start
         ts = m.sample_times(300)
         m.frames(ts)
@@ -52,7 +52,7 @@ def build() -> None:
     print("Build time against N (K = 6):")
     for n in (10_000, 100_000):
         keys, faces = tube_keyframes(n, 6)
-        t = best_time(lambda k=keys, f=faces: MeshMorph(k, f), repeat=2)
+        t = best_time(lambda k=keys, f=faces: MeshMorph(k, f, space="kendall"), repeat=2)
         print(f"  N = {len(keys[0]):7d}: {t:6.2f} s ({t / len(keys[0]) * 1e6:.1f} us / vertex)")
 
 
@@ -60,7 +60,7 @@ def frames() -> None:
     print("frames (F = 300, K = 6) against the linear blend's GEMM:")
     for n in (1_000, 10_000, 100_000):
         keys, faces = tube_keyframes(n, 6)
-        m = MeshMorph(keys, faces)
+        m = MeshMorph(keys, faces, space="kendall")
         ts = m.sample_times(300)
         weights = VertexBlend(keys, faces, method="linear").blend_curve(ts)
         flat = np.stack(keys).reshape(6, -1)
@@ -73,7 +73,7 @@ def frames() -> None:
 
 def single() -> None:
     keys, faces = tube_keyframes(100_000, 6)
-    m = MeshMorph(keys, faces)
+    m = MeshMorph(keys, faces, space="kendall")
     n = m.n_vertices
     ts = m.sample_times(300)
     m.frames(ts)
@@ -168,7 +168,8 @@ def memory() -> None:
                     "print(re.search(r'VmHWM:\\s+(\\d+)', s).group(1)); sys.exit(rc)")
             start = time.perf_counter()
             res = subprocess.run([sys.executable, "-c", code, "animate", *keys, "-o", str(out),
-                                  "--frames", str(n), "--size", "64x48", "--quiet"],
+                                  "--frames", str(n), "--size", "64x48", "--quiet",
+                                  "--space", "kendall"],
                                  capture_output=True, text=True, check=True)
             took = time.perf_counter() - start
             peak = int(res.stdout.strip().splitlines()[-1]) / 1024

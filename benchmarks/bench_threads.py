@@ -30,7 +30,7 @@ from threadpoolctl import threadpool_info, threadpool_limits
 threads, barrier, n_procs = int(sys.argv[1]), Path(sys.argv[2]), int(sys.argv[3])
 which = sys.argv[5]
 keys, faces = tube_keyframes(100_000, 6)
-m = MeshMorph(keys, faces)
+m = MeshMorph(keys, faces, space="kendall")
 ts = m.sample_times(300)
 w = VertexBlend(keys, faces).blend_weights(ts)
 flat = np.stack(keys).reshape(6, -1)

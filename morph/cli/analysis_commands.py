@@ -300,7 +300,7 @@ def cmd_plot(args) -> int:
         curve = None
         if args.curve:
             morph = (LandmarkMorph(np.stack(shapes)) if faces is None
-                     else MeshMorph(shapes, faces, weights=w, pose="fixed"))
+                     else MeshMorph(shapes, faces, weights=w, pose="fixed", space="kendall"))
             curve = morph.frames(morph.sample_times(CURVE_SAMPLES))
         fig = plot_pca(shapes, components=args.components, labels=names, weights=w,
                        curve=curve, **scatter)
