@@ -55,7 +55,9 @@ def _diag(frames: np.ndarray) -> float:
 
 @functools.cache
 def _cases(folder: str) -> dict:
-    """The default exports of the issue, each with the morph's own frames at its samples."""
+    """The default exports (space="auto": the deformation space's compressed targets on these
+    sets) and the Kendall morph's span targets, each with the morph's own frames at its
+    samples."""
     folder = Path(folder)
     cases = {}
     specs = {
@@ -63,6 +65,9 @@ def _cases(folder: str) -> dict:
         "starfish.gltf": (example_keyframes("starfish"), {"closed": True}, ["--closed"]),
         "limb.glb": (example_keyframes("limb"), {"space": "deformation"},
                      ["--space", "deformation"]),
+        # the Kendall morph's exact span targets (the default before space="auto")
+        "tube-kendall.glb": (example_keyframes("tube"), {"space": "kendall"},
+                             ["--space", "kendall"]),
     }
     for name, (keys, options, flags) in specs.items():
         out = folder / name
@@ -116,7 +121,8 @@ def _decode(path: Path):
             normal_targets, weights)
 
 
-@pytest.mark.parametrize("name", ["tube.glb", "starfish.gltf", "limb.glb", "blend.glb"])
+@pytest.mark.parametrize("name", ["tube.glb", "starfish.gltf", "limb.glb", "tube-kendall.glb",
+                                  "blend.glb"])
 def test_weights_in_unit_interval_and_normals_as_a_player_shows_them(cases, name):
     """Every weight a file holds is in [0, 1] (Blender clamps to the first sample's range), the
     base NORMAL is unit, and the normal a player shows (float32 NORMAL plus the weighted
@@ -191,7 +197,8 @@ def blender_glb(cases, tmp_path_factory):
 
 
 @needs_bpy
-@pytest.mark.parametrize("name", ["tube.glb", "starfish.gltf", "limb.glb", "blend.glb"])
+@pytest.mark.parametrize("name", ["tube.glb", "starfish.gltf", "limb.glb", "tube-kendall.glb",
+                                  "blend.glb"])
 def test_blender_plays_the_default_exports(cases, blender_glb, name):
     """Imported with Blender's default options and evaluated through the depsgraph at every
     sample: within 1e-4 of the diagonal of morph's own frames."""
@@ -370,7 +377,7 @@ def _serve(folder: Path):
 @pytest.mark.skipif(_chromium() is None or _node_module("three") is None,
                     reason=f"chromium (apt-get install chromium) and three in {NODE_MODULES} "
                            "(npm install three) are needed")
-@pytest.mark.parametrize("name", ["tube.glb", "starfish.gltf", "limb.glb"])
+@pytest.mark.parametrize("name", ["tube.glb", "starfish.gltf", "limb.glb", "tube-kendall.glb"])
 def test_threejs_plays_the_exports(cases, tmp_path, name):
     """GLTFLoader and AnimationMixer in headless Chromium: the morphed positions (base plus
     influences times targets) at a few sample times equal morph's frames; the screenshot of
