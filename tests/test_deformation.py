@@ -432,3 +432,23 @@ def test_info_recommends_what_auto_chooses(tmp_path, capsys):
         assert main(["info", *map(str, paths), "--json"]) == 0
         doc = json.loads(capsys.readouterr().out)
         assert doc["suggested_space"] == expected and doc["space_reason"] == chosen.space_reason
+
+
+def test_a_build_beyond_the_memory_is_refused_and_auto_falls_back(monkeypatch):
+    """The deformation space needs ~1.5 kB per face and keyframe: beyond half the machine's
+    memory it is refused up front (one line naming the estimate), and space='auto' morphs in
+    Kendall's space instead."""
+    import morph.morphs.deformation_morph as dm
+    from morph.errors import DeformationSpaceError
+
+    keys, faces = load_keyframes(bundled_paths("limb"))
+    need = dm.BUILD_BYTES_PER_FACE * len(keys) * len(faces)
+    monkeypatch.setattr(dm, "physical_memory", lambda: need)  # half of it is the limit
+    with pytest.raises(DeformationSpaceError, match=r"would need about .* of memory for 5 "
+                       r"keyframes of 6,144 faces") as err:
+        MeshMorph(keys, faces, space="deformation")
+    assert "\n" not in str(err.value)
+    auto = MeshMorph(keys, faces)
+    assert auto.space == "kendall" and "memory" in auto.space_reason
+    monkeypatch.setattr(dm, "physical_memory", lambda: 2 * need + 1)
+    assert MeshMorph(keys, faces).space == "deformation"

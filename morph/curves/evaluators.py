@@ -95,7 +95,10 @@ class QuaternionCurve:
     degrees : ndarray of int
         Each segment's degree.
     quats, arcs : dict
-        Per degree: the segments' control quaternions and control-polygon angles.
+        Per degree: the segments' control quaternions and control-polygon angles (the
+        normalised form keeps its cubics only as ``normalised``).
+    batch_shape : tuple
+        () for a curve of single rotations, (F,) for one rotation per face.
     """
 
     def __init__(self, curve: PiecewiseBezier, form: str = "slerp"):
@@ -116,6 +119,7 @@ class QuaternionCurve:
         w = curve.knot_velocities
         w = None if w is None else np.moveaxis(np.asarray(w, dtype=float), -1, 1)  # (n, 3, .)
         self.large = knots[0].size > GATHER_MAX
+        self.batch_shape = knots.shape[2:]  # () for one rotation, (F,) per face
         lengths = np.diff(curve.times)
         for d in np.unique(self.degrees):
             ids = np.flatnonzero(self.degrees == d)
@@ -153,6 +157,7 @@ class QuaternionCurve:
                 theta = np.arctan2(sin, c)
                 scale = np.divide(theta, sin, out=np.ones_like(sin), where=sin > 1e-300)
                 self.normalised[:, inner] = q0 + scale * diff
+            del self.quats[3]  # the normalised cubics are all that is evaluated
 
     def __call__(self, ts: np.ndarray) -> np.ndarray:
         """Rotations at times ts, shape (T, 3, 3) or (T, F, 3, 3)."""
@@ -162,7 +167,7 @@ class QuaternionCurve:
         """Rotations at segment indices and local parameters (see ``segment_index``)."""
         if self.large:
             return self._at_per_face(idx, s)
-        shape = next(iter(self.quats.values())).shape[2:]
+        shape = (*self.batch_shape, 4)
         out = np.empty((len(idx),) + shape)
         for d, sel in _by_degree(self.degrees, idx):
             # All segments of a degree at once (gathered: the points are small).
@@ -189,7 +194,7 @@ class QuaternionCurve:
         a sum of four contiguous slabs (a reduction over a trailing axis of 4 is slow). The
         normalised form's quaternions are not normalised (the conversion to matrices does it).
         """
-        n_faces = self.quats[next(iter(self.quats))].shape[-1]
+        n_faces = self.batch_shape[-1]
         out = np.empty((len(idx), 4, n_faces))
         for i in np.unique(idx):
             sel = np.flatnonzero(idx == i)

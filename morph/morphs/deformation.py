@@ -268,7 +268,7 @@ class DeformationField:
         stretch = _keep_positive(
             curve_through(stretches, Power(SPD(3, metric="euclidean"), len(faces)),
                           name="stretches", check_points=False))  # SPD by construction
-        self.stretch_curve = BernsteinCurve(stretch)
+        self.stretch_path = stretch
         # The Poisson system, on the reference mesh.
         grad = igl.grad(x0, faces)  # (3F, N): all x-derivatives, then y, then z
         weight = sp.diags(np.tile(area * self.valid, 3))
@@ -366,10 +366,16 @@ class DeformationField:
         return rotations, stretches, valid, acceptance
 
     @cached_property
+    def stretch_curve(self) -> BernsteinCurve:
+        """S(t) per face in the Bernstein form (made on first use: the frames need only the
+        J0 S slabs, and its raised control points would double the stretches' memory)."""
+        return BernsteinCurve(self.stretch_path)
+
+    @cached_property
     def stretched_reference(self) -> BernsteinCurve:
         """J0 S(t): the stretch curve with the reference gradients multiplied on (its control
         points J0 S_j), for :meth:`gradients`."""
-        return BernsteinCurve(self.stretch_curve.curve, left=self.j0)
+        return BernsteinCurve(self.stretch_path, left=self.j0)
 
     def gradients(self, ts: np.ndarray) -> np.ndarray:
         """Target gradients g(t) = J0 D(t)^T = J0 S(t) R(t)^T per face, shape (T, 3F, 3) (rows
@@ -384,7 +390,7 @@ class DeformationField:
         products or transposes of (T, F, 3, 3) arrays): g_dc = sum_j (J0 S)_dj R_cj."""
         if not self.rotation_curve.large:  # few faces: the straightforward layout change
             return self.gradients(ts).transpose(1, 0, 2).reshape(-1, 3 * len(ts))
-        idx, s = self.stretch_curve.curve.segment_index(ts)
+        idx, s = self.stretch_path.segment_index(ts)
         q = self.rotation_curve.per_face_quaternions(idx, s)  # (T, 4, F)
         x, y, z, w = (q[:, i].T for i in range(4))  # (F, T) views
         k = 2.0 / (x * x + y * y + z * z + w * w)

@@ -13,10 +13,16 @@ import numpy as np
 
 from ..curves import segment_index
 from ..curves.tension import curve_tension
+from ..errors import DeformationSpaceError
+from ..machine import MEMORY_SHARE, format_bytes, physical_memory
 from .deformation import DeformationField
 from .pose import PosedMorph
 
-__all__ = ["DeformationMorph"]
+__all__ = ["DeformationMorph", "BUILD_BYTES_PER_FACE"]
+
+#: Peak memory of the build per face and keyframe (measured: 1.34 kB on the crane capture,
+#: 20,000 faces, 7 to 44 keyframes; about 1.0 kB of it kept by the morph).
+BUILD_BYTES_PER_FACE = 1500
 
 
 class DeformationMorph(PosedMorph):
@@ -38,6 +44,13 @@ class DeformationMorph(PosedMorph):
     space = "deformation"
 
     def _build_shape(self) -> None:
+        need = BUILD_BYTES_PER_FACE * len(self.keyframes) * len(self.faces)
+        if need > MEMORY_SHARE * physical_memory():  # refused before any work
+            raise DeformationSpaceError(
+                f"the deformation space would need about {format_bytes(need)} of memory for "
+                f"{len(self.keyframes)} keyframes of {len(self.faces):,} faces, more than "
+                f"{MEMORY_SHARE:.0%} of this machine's {format_bytes(physical_memory())}; "
+                "use space='kendall' (or fewer keyframes)")
         # At the keyframes' own sizes relative to the largest (the field is equivariant under
         # scale; areas and the Poisson system then stay far from under- and overflow whatever
         # the units: coordinates of 1e-150 or 1e200 work), scaled back in the frames.
