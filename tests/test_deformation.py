@@ -432,6 +432,12 @@ def test_info_recommends_what_auto_chooses(tmp_path, capsys):
         assert main(["info", *map(str, paths), "--json"]) == 0
         doc = json.loads(capsys.readouterr().out)
         assert doc["suggested_space"] == expected and doc["space_reason"] == chosen.space_reason
+        gif = tmp_path / f"{expected}.gif"
+        assert main(["animate", *map(str, paths), "-o", str(gif), "--frames", "3",
+                     "--size", "32x32"]) == 0
+        line = capsys.readouterr().out
+        assert f", {expected} space" in line
+        assert ("refuses" in line) == (expected == "kendall")
 
 
 def test_a_build_beyond_the_memory_is_refused_and_auto_falls_back(monkeypatch):

@@ -139,7 +139,7 @@ FAST_PATH_CASES = [(name, method) for name in SETS for method in ALL_METHODS
 @pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
 def test_fast_path_equals_reference(set_name, method, closed, generated):
     keys, faces = _load_set(set_name, generated)
-    m = morph_between(keys, faces, method=method, closed=closed)
+    m = morph_between(keys, faces, method=method, closed=closed, space="kendall")
     ts = np.linspace(m.times[0], m.times[-1], 23)
     ref = m.reference_frames(ts)
     scale = np.abs(ref).max()

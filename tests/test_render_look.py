@@ -130,7 +130,7 @@ def test_gif_colors_crf_time_and_floor(tmp_path, capsys):
     keys = [str(p) for p in bundled_paths("tube")]
     base = ["animate", *keys, "--frames", "6", "--size", "160x120"]
     assert main([*base, "-o", str(tmp_path / "a.gif"), "--colors", "16"]) == 0
-    assert "KB)" in capsys.readouterr().out  # the size is reported
+    assert " KB, " in capsys.readouterr().out  # the size is reported
     with Image.open(tmp_path / "a.gif") as im:
         for i in range(im.n_frames):
             im.seek(i)

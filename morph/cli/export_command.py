@@ -14,6 +14,7 @@ from .inputs import (
     names_landmark_files,
     plural,
     reader_options,
+    space_note,
 )
 
 
@@ -120,7 +121,7 @@ def _export_animation(args) -> int:
                             tolerance=args.tolerance)
     size = info.path.stat().st_size
     line = (f"wrote {info.path} ({plural(info.n_frames, 'frame')} at {args.fps:g} fps, "
-            f"{human_bytes(size)}")
+            f"{human_bytes(size)}{space_note(morph)}")
     mt = info.targets
     if mt is not None:
         exact = mt.kind != "compressed"

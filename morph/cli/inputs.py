@@ -152,6 +152,19 @@ def build_morph(args, keyframes=None):
     return morph
 
 
+def space_note(morph) -> str:
+    """For a command's summary line: the space a mesh morph runs in (nothing for a blend),
+    and that --space auto fell back, if it did."""
+    from ..morphs.mesh_morph import MeshMorph
+
+    if not isinstance(morph, MeshMorph):
+        return ""
+    if "refuses" in morph.space_reason:
+        return (f", {morph.space} space (the deformation space refuses these keyframes: "
+                "morph info)")
+    return f", {morph.space} space"
+
+
 def keyframe_count(args) -> int:
     """How many keyframes the command line names (a glTF's shape keys counted), cheaply."""
     if len(args.keyframes) == 1:

@@ -24,6 +24,7 @@ from .inputs import (
     picture_options,
     plural,
     reader_options,
+    space_note,
     worker_count,
 )
 from .options import Parser, add_morph_options, add_render_options
@@ -52,7 +53,7 @@ def _animate(args, keyframes=None) -> int:
         raise
     if not args.quiet:
         print(f"wrote {info.path} ({plural(info.n_frames, 'frame')}, {info.size[0]}x{info.size[1]}"
-              f"{output_size(info.path)})")
+              f"{output_size(info.path)}{space_note(morph)})")
     return 0
 
 

@@ -19,7 +19,7 @@ ALL_METHODS = METHODS + BLENDS
 
 
 def morph_between(keyframes: Sequence[MeshLike], faces: ArrayLike | None = None, *,
-                  method: str = "optimal", pose: str = "interpolate", space: str = "kendall",
+                  method: str = "optimal", pose: str = "interpolate", space: str = "auto",
                   **options: Any) -> KeyframeMorph:
     """A :class:`MeshMorph` for a shape-space method, a :class:`VertexBlend` for a blend
     (which has neither pose nor space: those are then ignored). Other options as for those
@@ -32,7 +32,7 @@ def morph_between(keyframes: Sequence[MeshLike], faces: ArrayLike | None = None,
     method : str, default: "optimal"
         One of :data:`ALL_METHODS`.
     pose, space : str
-        :class:`MeshMorph` only.
+        :class:`MeshMorph` only (its defaults: "interpolate", "auto").
     **options
         ``times``, ``closed``, ``weights``, ``tension`` (each class's default when absent).
 
