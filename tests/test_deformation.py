@@ -406,6 +406,8 @@ def test_auto_space_is_deformation_where_it_accepts_the_keyframes_else_kendall()
                                   MeshMorph(keys, faces, space="kendall").frames([0.3, 0.7]))
     with pytest.raises(KeyframeError, match="half-turn"):
         MeshMorph(keys, faces, space="deformation")  # asked for: the error, not a fallback
+    once = MeshMorph((k for k in keys), faces)  # keyframes that can be read only once
+    assert once.space == "kendall" and len(once.keyframes) == 2
 
 
 def test_info_recommends_what_auto_chooses(tmp_path, capsys):

@@ -73,6 +73,7 @@ class MeshMorph(abc.ABC):  # noqa: B024 - a factory and a type, no abstract meth
             morph = SPACE_CLASSES[space](keyframes, faces, **options)
             morph.space_reason = "asked for"
             return morph
+        keyframes = list(keyframes)  # read twice if the deformation space refuses
         try:
             morph = DeformationMorph(keyframes, faces, **options)
         except DeformationSpaceError as exc:  # the deformation space's own refusals only
