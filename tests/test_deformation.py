@@ -13,10 +13,28 @@ from morph import SO3, Euclidean, MeshMorph, VertexBlend, interpolate, load_keyf
 from morph.errors import KeyframeError
 from morph.manifolds import SPD, Power
 from morph.morphs import DeformationMorph, KendallMorph, SpanMorph
-from morph.morphs.deformation import FaceBasis, face_frames, face_polar, polar
+from morph.morphs.deformation import FaceBasis, face_polar
 
 sys.path.insert(0, str(ROOT / "meshes"))
 import generate  # noqa: E402
+
+
+def face_frames(vertices, faces):
+    """B(X) of every face, written out (the oracle of the deformation gradients): columns
+    v2 - v1, v3 - v1, n / sqrt(|n|) (Sumner & Popović), shape (..., F, 3, 3)."""
+    v1, v2, v3 = (vertices[..., faces[:, i], :] for i in range(3))
+    e1, e2 = v2 - v1, v3 - v1
+    n = np.cross(e1, e2)
+    n = n / np.sqrt(np.linalg.norm(n, axis=-1, keepdims=True))
+    return np.stack([e1, e2, n], axis=-1)
+
+
+def polar(d):
+    """The polar factors of D (det D > 0) from LAPACK's SVD: R = U V^T, S = R^T D."""
+    u, _, vt = np.linalg.svd(d)
+    r = u @ vt
+    s = np.swapaxes(r, -1, -2) @ d
+    return r, (s + np.swapaxes(s, -1, -2)) / 2
 
 METHODS = ["optimal", "alpha", "geodesic"]
 
@@ -363,16 +381,14 @@ def test_closed_form_polar_factors_equal_the_svd():
         keys[j] = np.einsum("fij,fvj->fvi", m, x0.reshape(n_faces, 3, 3)).reshape(-1, 3)
     r, s = face_polar(FaceBasis(x0, faces), FaceBasis(keys, faces))
     d = face_frames(keys, faces) @ np.linalg.inv(face_frames(x0, faces))
-    u, _, vt = np.linalg.svd(d)
-    np.testing.assert_allclose(r, u @ vt, atol=1e-9)
+    r2, s2 = polar(d)  # LAPACK's SVD
+    np.testing.assert_allclose(r, r2, atol=1e-9)
+    np.testing.assert_allclose(s, s2, atol=1e-9 * np.abs(d).max())
     np.testing.assert_allclose(np.linalg.det(r), 1.0, atol=1e-12)
     size = np.abs(d).max(axis=(-2, -1))
     assert (np.abs(r @ s - d).max(axis=(-2, -1)) <= 1e-12 * size).all()
     np.testing.assert_allclose(s, np.swapaxes(s, -1, -2), atol=0)
     assert np.linalg.eigvalsh(s).min() > 0
-    # the Newton/SVD polar of the same matrices
-    r2, s2 = polar(d)
-    np.testing.assert_allclose(r, r2, atol=1e-9)
 
 
 def _twisted_tube():

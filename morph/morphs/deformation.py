@@ -39,11 +39,11 @@ import numpy as np
 
 from ..curves import BernsteinCurve, PiecewiseBezier, QuaternionCurve, bernstein
 from ..errors import DeformationSpaceError
-from ..manifolds import SO3, SPD, Euclidean, Power, rotation_from_cross
+from ..manifolds import SO3, SPD, Euclidean, Power
 from ..manifolds.so3 import matrix_to_rotvec
 from ..manifolds.spd import positive_definite
 
-__all__ = ["DeformationField", "FaceBasis", "face_frames", "face_polar", "polar",
+__all__ = ["DeformationField", "FaceBasis", "face_polar",
            "HALF_TURN_LIMIT", "MAX_DROPPED_AREA"]
 
 #: A per-face rotation between consecutive keyframes closer than this (radians) to a half-turn
@@ -97,30 +97,6 @@ def _keep_positive(curve: PiecewiseBezier, tol: float = 1e-12) -> PiecewiseBezie
         scale[bad] = 0.0 if attempt == 10 else scale[bad] / 2
     return PiecewiseBezier(curve.manifold, curve.times, segments, closed=curve.closed,
                            method=curve.method)
-
-
-def face_frames(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """B(X) for every face: columns v2 - v1, v3 - v1, n / sqrt(|n|); shape (..., F, 3, 3)."""
-    v1, v2, v3 = (vertices[..., faces[:, i], :] for i in range(3))
-    e1, e2 = v2 - v1, v3 - v1
-    n = np.cross(e1, e2)
-    norm = np.linalg.norm(n, axis=-1, keepdims=True)
-    n = n / np.sqrt(np.where(norm > 0, norm, 1.0))
-    return np.stack([e1, e2, n], axis=-1)
-
-
-def polar(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """D = R S with R a proper rotation and S = R^T D symmetric (positive definite unless D is
-    orientation-reversing); shapes (..., 3, 3).
-
-    R is the Kabsch rotation of D (U V^T from its SVD, the polar factor when det D > 0):
-    :func:`~morph.manifolds.rotation_from_cross`, Higham's Newton iteration on large batches
-    (a few dozen vector operations, several times cheaper than a batched SVD) and the SVD on
-    the matrices it does not apply to (reflections, near-singular ones)."""
-    d = np.asarray(d, dtype=float)
-    r = rotation_from_cross(d)
-    s = np.swapaxes(r, -1, -2) @ d
-    return r, (s + np.swapaxes(s, -1, -2)) / 2
 
 
 class FaceBasis:
