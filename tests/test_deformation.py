@@ -476,3 +476,30 @@ def test_a_build_beyond_the_memory_is_refused_and_auto_falls_back(monkeypatch):
     assert auto.space == "kendall" and "memory" in auto.space_reason
     monkeypatch.setattr(dm, "physical_memory", lambda: 2 * need + 1)
     assert MeshMorph(keys, faces).space == "deformation"
+
+
+def test_info_closed_judges_the_turn_back_to_the_first_keyframe(tmp_path, capsys):
+    """A tube's top turning by 108.75° and again are accepted as an open morph and refused as
+    a loop (after the global alignment the last and the first keyframe's top faces differ by
+    nearly a half-turn): `morph info --closed` says what `animate --closed` takes."""
+    import trimesh
+
+    from morph.cli import main
+
+    v, f = small_tube(12, 30)
+    top = v[:, 2] > 1.6
+    paths = []
+    for j, angle in enumerate(np.radians([0.0, 108.75, 217.5])):
+        key = v.copy()
+        key[top] = Rotation.from_rotvec([0, 0, angle]).apply(v[top])
+        paths.append(tmp_path / f"k{j}.ply")
+        trimesh.Trimesh(key, f, process=False).export(paths[-1])
+    for closed, expected in ((False, "deformation"), (True, "kendall")):
+        flags = ["--closed"] if closed else []
+        assert MeshMorph.from_files(paths, closed=closed).space == expected
+        assert main(["info", *map(str, paths), *flags]) == 0
+        assert f"Space (--space auto, the default): {expected}, " in capsys.readouterr().out
+        gif = tmp_path / f"{expected}.gif"
+        assert main(["animate", *map(str, paths), *flags, "-o", str(gif), "--frames", "3",
+                     "--size", "32x32"]) == 0
+        assert f", {expected} space" in capsys.readouterr().out

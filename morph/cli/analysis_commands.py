@@ -101,7 +101,7 @@ def _auto_space(items, faces, args) -> tuple[str, str]:
     messages name the same files)."""
     from ..morphs import MeshMorph
 
-    morph = MeshMorph(items, faces, weights=args.weights)
+    morph = MeshMorph(items, faces, weights=args.weights, closed=args.closed)
     return morph.space, morph.space_reason
 
 

@@ -19,7 +19,7 @@ from ..render.framing import FRAMINGS
 
 #: What the shared plumbing (cli.inputs) reads from every command's arguments, for the commands
 #: that have no such option (filled in after parsing: every namespace then has them).
-COMMAND_DEFAULTS = {"shape_keys": None, "space": "kendall", "tension": None, "closed": False,
+COMMAND_DEFAULTS = {"shape_keys": None, "space": "auto", "tension": None, "closed": False,
                     "floor": False, "show_time": False, "weights_given": False,
                     "negative_missing": False, "curves": "keep", "landmark_dim": None,
                     "color_by": None, "cmap": None, "camera": "steady", "transparent": False}

@@ -79,7 +79,8 @@ EXAMPLES = {
   morph plot pca specimens.tps -o pca.svg --curve
   morph plot modes specimens.tps -o modes.pdf --links links.txt""",
     "info": """examples:
-  morph info tube""",
+  morph info tube
+  morph info walk/*.obj --closed   # which space animate --closed would take, and why""",
     "modes": """examples:
   morph modes poses/*.obj -o modes.gif --modes 3 --size 960x320
   morph modes shapes/*.ply -o modes.mp4 --sigma 3 --frames 96""",
@@ -148,6 +149,9 @@ def build_parser() -> argparse.ArgumentParser:
     add_weights_option(p)
     add_landmark_file_options(p)
     add_shape_keys_option(p)
+    p.add_argument("--closed", action="store_true",
+                   help="the keyframes loop (as animate --closed): the space --space auto "
+                        "would take then also judges the turn from the last back to the first")
     table = p.add_mutually_exclusive_group()
     table.add_argument("--json", action="store_true",
                        help="print everything as one JSON object (for scripts, R, pandas)")
