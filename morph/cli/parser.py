@@ -95,8 +95,9 @@ EXAMPLES = {
 def build_parser() -> argparse.ArgumentParser:
     parser = Parser(
         prog="morph", formatter_class=Formatter,
-        description="Morph keyframe meshes along C1 curves in Kendall shape space and render "
-                    "the result as GIF/MP4.",
+        description="Morph keyframe meshes along C1 curves in shape space (per-face rotations "
+                    "and stretches, or Kendall's) and render the result as GIF/MP4, or export "
+                    "it to glTF/USD.",
         epilog="run 'morph COMMAND --help' for the options of a command")
     parser.add_argument("--version", action="version", version=f"morph {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
