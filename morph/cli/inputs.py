@@ -155,11 +155,11 @@ def build_morph(args, keyframes=None):
 def space_note(morph) -> str:
     """For a command's summary line: the space a mesh morph runs in (nothing for a blend),
     and that --space auto fell back, if it did."""
-    from ..morphs.mesh_morph import MeshMorph
+    from ..morphs.mesh_morph import REFUSED, MeshMorph
 
     if not isinstance(morph, MeshMorph):
         return ""
-    if "refuses" in morph.space_reason:
+    if morph.space_reason.startswith(REFUSED):
         return (f", {morph.space} space (the deformation space refuses these keyframes: "
                 "morph info)")
     return f", {morph.space} space"

@@ -27,13 +27,15 @@ from .deformation_morph import DeformationMorph
 from .kendall import KendallMorph
 from .pose import POSES
 
-__all__ = ["MeshMorph", "SPACES", "SPACE_OPTIONS", "POSES"]
+__all__ = ["MeshMorph", "SPACES", "SPACE_OPTIONS", "POSES", "REFUSED"]
 
 #: The spaces, and the class of each.
 SPACE_CLASSES = {"kendall": KendallMorph, "deformation": DeformationMorph}
 SPACES = tuple(SPACE_CLASSES)
 #: What ``space=`` takes: a space, or "auto" (the default; see the module docstring).
 SPACE_OPTIONS = ("auto", *SPACES)
+#: How ``space_reason`` begins when ``space="auto"`` fell back to Kendall's space.
+REFUSED = "the deformation space refuses these keyframes: "
 
 
 class MeshMorph(abc.ABC):  # noqa: B024 - a factory and a type, no abstract methods
@@ -78,7 +80,7 @@ class MeshMorph(abc.ABC):  # noqa: B024 - a factory and a type, no abstract meth
             morph = DeformationMorph(keyframes, faces, **options)
         except DeformationSpaceError as exc:  # the deformation space's own refusals only
             morph = KendallMorph(keyframes, faces, **options)
-            morph.space_reason = f"the deformation space refuses these keyframes: {exc}"
+            morph.space_reason = f"{REFUSED}{exc}"
             return morph
         morph.space_reason = ("the deformation space accepts the keyframes: "
                               + morph.deformation.acceptance)
