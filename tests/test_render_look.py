@@ -310,6 +310,36 @@ def test_background_writer_discard_ends_a_blocked_write(monkeypatch):
     assert not w.thread.is_alive() and stuck.discards >= 1
 
 
+def test_background_writer_discards_after_a_stop_inside_thread_start(monkeypatch):
+    """A stopping signal taken while Thread.start() waits for the new thread (seen under load:
+    Ctrl-C on the second frame) leaves a thread not yet started; discard() must still remove
+    the output, not fail with "cannot join thread before it is started"."""
+    import threading
+
+    from morph.render.writers import BackgroundWriter
+
+    class Fake:
+        def __init__(self):
+            self.state = "open"
+
+        def append(self, img):
+            pass
+
+        def discard(self):
+            self.state = "discarded"
+
+    def interrupted_start(self):
+        raise KeyboardInterrupt  # as the handler raises it from inside start()'s wait
+
+    monkeypatch.setattr(threading.Thread, "start", interrupted_start)
+    fake = Fake()
+    w = BackgroundWriter(fake)
+    with pytest.raises(KeyboardInterrupt):
+        w.append(np.zeros((2, 2, 3), np.uint8))
+    w.discard()
+    assert fake.state == "discarded"
+
+
 @pytest.mark.parametrize("background, rgb", [("white", (255, 255, 255)),
                                              ("#203040", (0x20, 0x30, 0x40))])
 def test_gif_background_is_exact_in_every_frame(tmp_path, background, rgb):

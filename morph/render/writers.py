@@ -390,8 +390,12 @@ class BackgroundWriter:
         check_signals()  # a stop whose exception was lost still stops the run
         if self.thread is None:
             self.writer.append(rgb)
-            self.thread = threading.Thread(target=self._run, name="morph-writer", daemon=True)
-            self.thread.start()
+            thread = threading.Thread(target=self._run, name="morph-writer", daemon=True)
+            # Held: a signal taken inside start() (it waits for the thread to run) would leave
+            # a thread that discard() cannot tell from one never started.
+            with _signals_held():
+                thread.start()
+            self.thread = thread
             return
         self._raise()
         while True:  # a bounded wait, so that a failed writer thread cannot block us
