@@ -133,31 +133,29 @@ class QuaternionCurve:
                     q[slot, 1 + c] = quat_product_components(
                         knots[k], rotvec_to_quat_components(step * w[k]))
             for j in range(1, d + 1):  # consecutive control points on one hemisphere
-                flip = np.sum(q[:, j] * q[:, j - 1], axis=1, keepdims=True) < 0
-                q[:, j] *= np.where(flip, -1.0, 1.0)
+                flip = _dot4(q[:, j : j + 1], q[:, j - 1 : j]) < 0  # (S, 1, ...)
+                np.negative(q[:, j], out=q[:, j], where=flip)
+            self.slot[ids] = np.arange(len(ids))
+            if form == "normalised" and d == 3:
+                # Inner control points moved to the tangent planes at the ends, q_0 +
+                # Log_{q_0} q_1 and q_3 + Log_{q_3} q_2: the normalised cubic then leaves and
+                # reaches its ends with the velocities 3 Log of the slerp curve (so the same
+                # C1 junctions). In place: the cubics' slerp points are not kept.
+                for end, inner in ((0, 1), (3, 2)):
+                    q0, q1 = q[:, end : end + 1], q[:, inner : inner + 1]  # views
+                    c = _dot4(q0, q1)[:, :, None]
+                    diff = q1 - c * q0
+                    sin = np.sqrt(_dot4(diff, diff))[:, :, None]
+                    theta = np.arctan2(sin, c)
+                    scale = np.divide(theta, sin, out=np.ones_like(sin), where=sin > 1e-300)
+                    q1[...] = q0 + scale * diff
+                self.normalised = q if self.large else np.moveaxis(q, 2, -1)
+                continue
             if not self.large:  # components last for the gathered evaluation
                 q = np.moveaxis(q, 2, -1)
             self.quats[int(d)] = q
-            if form != "normalised" or d != 3:  # the normalised cubics need no angles
-                self.arcs[int(d)] = (_arc_components(q[:, :-1], q[:, 1:]) if self.large
-                                     else _arc(q[:, :-1], q[:, 1:]))
-            self.slot[ids] = np.arange(len(ids))
-        if form == "normalised" and 3 in self.quats:
-            # Inner control points moved to the tangent planes at the ends, q_0 + Log_{q_0} q_1
-            # and q_3 + Log_{q_3} q_2: the normalised cubic then leaves and reaches its ends
-            # with the velocities 3 Log of the slerp curve (so the same C1 junctions).
-            q = self.quats[3]
-            axis = 1 if self.large else -1  # the components, once a control point is taken
-            self.normalised = q.copy()
-            for end, inner in ((0, 1), (3, 2)):
-                q0, q1 = np.take(q, end, axis=1), np.take(q, inner, axis=1)
-                c = np.sum(q0 * q1, axis=axis, keepdims=True)
-                diff = q1 - c * q0
-                sin = np.sqrt(np.sum(diff * diff, axis=axis, keepdims=True))
-                theta = np.arctan2(sin, c)
-                scale = np.divide(theta, sin, out=np.ones_like(sin), where=sin > 1e-300)
-                self.normalised[:, inner] = q0 + scale * diff
-            del self.quats[3]  # the normalised cubics are all that is evaluated
+            self.arcs[int(d)] = (_arc_components(q[:, :-1], q[:, 1:]) if self.large
+                                 else _arc(q[:, :-1], q[:, 1:]))
 
     def __call__(self, ts: np.ndarray) -> np.ndarray:
         """Rotations at times ts, shape (T, 3, 3) or (T, F, 3, 3)."""
