@@ -33,6 +33,7 @@ M. Alexa, D. Cohen-Or, D. Levin, *As-rigid-as-possible shape interpolation*, SIG
 from __future__ import annotations
 
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from functools import cached_property
 
 import numpy as np
@@ -223,7 +224,6 @@ class DeformationField:
                  *, closed: bool = False, labels=None):
         import igl
         import scipy.sparse as sp
-        from scipy.sparse.linalg import splu
 
         keyframes = np.asarray(keyframes, dtype=float)
         k, n, _ = keyframes.shape
@@ -233,6 +233,33 @@ class DeformationField:
         area = igl.doublearea(x0, faces) / 2
         rotations, stretches, self.valid, self.acceptance = self._polar_parts(
             keyframes, faces, area, closed, labels)
+        # The Poisson system, on the reference mesh, is known once the faces it uses are.
+        grad = igl.grad(x0, faces)  # (3F, N): all x-derivatives, then y, then z
+        weight = sp.diags(np.tile(area * self.valid, 3))
+        self.gt_a = (grad.T @ weight).tocsr()
+        laplacian = (self.gt_a @ grad).tocsc()
+        # One pinned vertex per connected component (through the faces the solve uses: a
+        # vertex with none is a component of its own), then each component follows its mean.
+        self.labels = _components(n, faces[self.valid])
+        pins = np.unique(self.labels, return_index=True)[1]
+        self.free = np.setdiff1d(np.arange(n), pins)
+        # Factorised in a second thread while the curves are built (SuperLU releases the
+        # GIL): the factorisation is then off the build's critical path.
+        with ThreadPoolExecutor(max_workers=1, thread_name_prefix="morph-factor") as pool:
+            factor = pool.submit(_factorise, laplacian[self.free][:, self.free].tocsc())
+            self._build_curves(keyframes, rotations, stretches, grad, x0, curve_through)
+            del rotations, stretches
+            try:
+                self.solver = factor.result()
+            except RuntimeError as exc:  # pragma: no cover - singular despite the pins
+                raise DeformationSpaceError(
+                    f"the deformation space's system cannot be factorised ({exc})") from None
+
+    def _build_curves(self, keyframes: np.ndarray, rotations: np.ndarray,
+                      stretches: np.ndarray, grad, x0: np.ndarray,
+                      curve_through: Callable) -> None:
+        """The rotation, stretch and component-mean curves, and the J0 S slabs."""
+        faces = self.faces
         # Cubic segments as normalised quaternion Béziers with the slerp curve's end points
         # and velocities: C1 at the same junctions, no trigonometry per face and frame.
         self.rotation_curve = QuaternionCurve(
@@ -245,11 +272,6 @@ class DeformationField:
             curve_through(stretches, Power(SPD(3, metric="euclidean"), len(faces)),
                           name="stretches", check_points=False))  # SPD by construction
         self.stretch_path = stretch
-        # The Poisson system, on the reference mesh.
-        grad = igl.grad(x0, faces)  # (3F, N): all x-derivatives, then y, then z
-        weight = sp.diags(np.tile(area * self.valid, 3))
-        self.gt_a = (grad.T @ weight).tocsr()
-        laplacian = (self.gt_a @ grad).tocsc()
         # reference gradients per face: J0[f, d, c] = d/dx_d of coordinate c on face f
         g0 = np.asarray(grad @ x0).reshape(3, len(faces), 3)
         self.j0 = g0.transpose(1, 0, 2)
@@ -266,23 +288,6 @@ class DeformationField:
                     slab[:, 3 * d + j] = (j0[3 * d] * entries[:, j] + j0[3 * d + 1]
                                           * entries[:, 3 + j] + j0[3 * d + 2] * entries[:, 6 + j])
             self._stretched_slabs.append(slab)
-        # One pinned vertex per connected component (through the faces the solve uses: a
-        # vertex with none is a component of its own), then each component follows its mean.
-        self.labels = _components(n, faces[self.valid])
-        pins = np.unique(self.labels, return_index=True)[1]
-        self.free = np.setdiff1d(np.arange(n), pins)
-        try:
-            # The system is symmetric positive definite: an ordering of A + A^T with
-            # diagonal pivots (SuperLU's symmetric mode) halves the factor's fill and time
-            # against the default COLAMD, and each solve is several times faster (crane,
-            # 10k vertices: 370k against 637k entries, 32 against 67 ms to factor, 14
-            # against 83 ms for 30 right-hand sides).
-            self.solver = splu(laplacian[self.free][:, self.free].tocsc(),
-                               permc_spec="MMD_AT_PLUS_A",
-                               options={"SymmetricMode": True})
-        except RuntimeError as exc:  # pragma: no cover - a singular system despite the pins
-            raise DeformationSpaceError(
-                f"the deformation space's system cannot be factorised ({exc})") from None
         means = np.stack([_component_means(y, self.labels) for y in keyframes])
         self.mean_curve = curve_through(means, Euclidean(*means.shape[1:]),
                                         name="components")
@@ -411,6 +416,16 @@ class DeformationField:
         x = x.reshape(self.n_vertices, len(ts), 3).transpose(1, 0, 2)
         shift = self.mean_curve(ts) - np.stack([_component_means(xi, self.labels) for xi in x])
         return x + shift[:, self.labels]
+
+
+def _factorise(matrix):
+    """SuperLU factors of the Poisson system (symmetric positive definite): an ordering of
+    A + A^T with diagonal pivots (SuperLU's symmetric mode) halves the factor's fill and time
+    against the default COLAMD (crane, 10k vertices: 370k against 637k entries, 32 against
+    67 ms), and solves are faster too."""
+    from scipy.sparse.linalg import splu
+
+    return splu(matrix, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
 
 
 def _component_means(x: np.ndarray, labels: np.ndarray) -> np.ndarray:
