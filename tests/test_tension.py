@@ -144,5 +144,12 @@ def test_auto_tension_of_a_mesh_morph(generated):
     np.testing.assert_array_equal(m.frames([0.3, 1.7]), m2.frames([0.3, 1.7]))
     d = MeshMorph(keys, faces, tension="auto", space="deformation")
     assert "shape" in d.tension_choices  # one tension for the field, from its vertices
+    # Reproducible, though the field builds its curves in two threads: the same choices in
+    # the same order, the same frames.
+    assert list(d.tension_choices)[:4] == ["shape", "rotations", "stretches", "components"]
+    for _ in range(3):
+        d2 = MeshMorph(keys, faces, tension="auto", space="deformation")
+        assert list(d2.tension_choices.items()) == list(d.tension_choices.items())
+        np.testing.assert_array_equal(d.frames([0.3, 1.7]), d2.frames([0.3, 1.7]))
     with pytest.raises(InvalidInputError, match="tension"):
         MeshMorph(keys, faces, tension="loose", space="kendall")

@@ -24,6 +24,9 @@ __all__ = ["DeformationMorph", "BUILD_BYTES_PER_FACE"]
 #: 20,000 faces, 7 to 44 keyframes; about 1.0 kB of it kept by the morph).
 BUILD_BYTES_PER_FACE = 1500
 
+#: The order of ``tension_choices`` of the shape's curves.
+CURVE_ORDER = {"shape": 0, "rotations": 1, "stretches": 2, "components": 3}
+
 
 class DeformationMorph(PosedMorph):
     """A C1 morph between keyframe meshes in the deformation space.
@@ -75,6 +78,11 @@ class DeformationMorph(PosedMorph):
         self.deformation = DeformationField(
             keyframes, self.faces, curve_through, closed=self.closed,
             labels=[p.name for p in self.source_paths] or None)
+        # The field builds its curves in two threads: the choices in a fixed order.
+        choices = sorted(self.tension_choices.items(), key=lambda item: CURVE_ORDER.get(
+            item[0], len(CURVE_ORDER)))
+        self.tension_choices.clear()
+        self.tension_choices.update(choices)
 
     def _compute_frames(self, ts: np.ndarray, dtype: np.dtype) -> np.ndarray:
         idx, s = segment_index(self.times, self.closed, ts)
