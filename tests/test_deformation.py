@@ -266,6 +266,32 @@ def test_deformation_space_errors(generated):
     assert "space='deformation'" in repr(m)
 
 
+def test_the_two_thread_build_leaves_no_thread_and_hands_back_errors(generated, monkeypatch):
+    """The field builds its stretch curve and factorisation in a second thread: none is left
+    running afterwards (render workers are forked later), and an error raised there reaches
+    the caller (auto then falls back to Kendall's space)."""
+    import threading
+
+    import morph.morphs.deformation as dm
+    from morph.errors import DeformationSpaceError
+
+    keys, faces = generated
+    before = threading.active_count()
+    MeshMorph(keys, faces, space="deformation")
+    assert threading.active_count() == before
+
+    def refuse(curve, tol=1e-12):
+        assert threading.current_thread() is not threading.main_thread()
+        raise DeformationSpaceError("stretches refused (test)")
+
+    monkeypatch.setattr(dm, "_keep_positive", refuse)
+    with pytest.raises(DeformationSpaceError, match="stretches refused"):
+        MeshMorph(keys, faces, space="deformation")
+    auto = MeshMorph(keys, faces)
+    assert auto.space == "kendall" and "stretches refused" in auto.space_reason
+    assert threading.active_count() == before
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize(("method", "closed"), [("alpha", True), ("geodesic", False),
                                                 ("optimal", True)],
