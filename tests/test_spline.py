@@ -357,3 +357,37 @@ def test_so3_transport_by_direction_and_matrices():
     np.testing.assert_allclose(m.transport(x, y, v, direction=eta), oracle, atol=1e-14)
     np.testing.assert_allclose((m.transport_matrices(x, eta) @ v[..., None])[..., 0], oracle,
                                atol=1e-14)
+
+
+@pytest.mark.parametrize("name", ["S2", "Kendall3Dw"])
+def test_threaded_development_equals_the_sequential_one(name, monkeypatch):
+    """The forward and backward developments run in two threads (one BLAS thread each): the
+    same velocities, bit for bit, as one after the other, and no thread left running."""
+    import threading
+    from concurrent.futures import Future
+
+    import morph.curves.velocities as vel
+
+    class InThisThread:  # the executor interface, running each call at once
+        def __init__(self, **kwargs):
+            pass
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return False
+
+        def submit(self, fn, *args):
+            future = Future()
+            future.set_result(fn(*args))
+            return future
+
+    m = MANIFOLDS[name]
+    p = random_points(m, np.random.default_rng(5), 30, 0.3)
+    wts = vel.spline_slope_weights(np.arange(31.0), True)
+    before = threading.active_count()
+    threaded = vel.developed_velocities(m, p, wts, True)
+    assert threading.active_count() == before
+    monkeypatch.setattr(vel, "ThreadPoolExecutor", InThisThread)
+    np.testing.assert_array_equal(threaded, vel.developed_velocities(m, p, wts, True))

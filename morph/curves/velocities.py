@@ -15,10 +15,12 @@ curves and blended cubic splines*, J. Math. Imaging Vis. 61 (2019).
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..machine import blas_threads
 from ..manifolds import Manifold
 from ..manifolds.so3 import matmul3
 from .bezier import bernstein_gram
@@ -218,11 +220,19 @@ def developed_velocities(manifold: Manifold, p: np.ndarray, wts: np.ndarray, clo
     out = manifold.zero_vector(p)
     # Blocks of points, so that a batch of tangent vectors stays within ~32 MB.
     block = max(1, 2**22 // int(np.prod(manifold.tangent_shape)))
-    for start in range(0, npts, block):
-        items = np.arange(start, min(start + block, npts))
-        for sign, counts, steps, back in ((1, nf, fwd, bwd), (-1, nb, bwd, fwd)):
-            out[items] += _develop(manifold, p, (steps, back), wts, items, counts[items], sign,
-                                   closed)
+    directions = ((1, nf, fwd, bwd), (-1, nb, bwd, fwd))
+    # The forward and backward developments are independent: in two threads (their batched
+    # transports are numpy array passes and BLAS products, which release the GIL), each with
+    # one BLAS thread (two threads each oversubscribe the cores: no gain). Crane, 25 keyframes
+    # of 10k vertices, Kendall build: 1.41 -> 1.07 s (benchmarks/RESULTS.md).
+    with blas_threads(1), ThreadPoolExecutor(max_workers=2,
+                                             thread_name_prefix="morph-develop") as pool:
+        for start in range(0, npts, block):
+            items = np.arange(start, min(start + block, npts))
+            parts = [pool.submit(_develop, manifold, p, (steps, back), wts, items,
+                                 counts[items], sign, closed)
+                     for sign, counts, steps, back in directions]
+            out[items] += parts[0].result() + parts[1].result()
     return out
 
 
