@@ -373,6 +373,33 @@ def test_signals_remove_temporary_files(sandbox, sig, code, name):
     assert not out.exists() and not temporaries(root)
 
 
+@pytest.mark.parametrize(("stop", "code", "words"), [
+    ("interrupt", 130, "interrupted"), ("terminate", 143, "terminated by SIGTERM")])
+def test_a_stop_while_parsing_is_one_line(monkeypatch, capsys, stop, code, words):
+    """Parsing already imports the rendering libraries (colour checks: about a second): a
+    Ctrl-C or SIGTERM there is one line and the signal's exit code, not their traceback
+    (seen: Ctrl-C 0.8 s after start printed matplotlib's import traceback)."""
+    import importlib
+
+    from morph.errors import Terminated
+
+    cli_main = importlib.import_module("morph.cli.main")  # the module (morph.cli.main is
+    # also the name of its function, re-exported by morph.cli)
+
+    class Stopped:
+        def parse_args(self, argv):
+            if stop == "interrupt":
+                raise KeyboardInterrupt
+            raise Terminated(signal.SIGTERM)
+
+    monkeypatch.setattr(cli_main, "build_parser", Stopped)
+    before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)}
+    assert cli_main.main(["animate", "a.obj", "b.obj"]) == code
+    err = capsys.readouterr().err
+    assert err.strip() == f"morph: error: {words}, no output written"
+    assert {s: signal.getsignal(s) for s in before} == before  # handlers restored
+
+
 def test_broken_pipe_is_quiet(sandbox):
     root, work, keys = sandbox
     result = subprocess.run(f"{EXE} info {' '.join(map(str, keys))} | head -1", shell=True,

@@ -49,13 +49,8 @@ def main(argv: list[str] | None = None) -> int:
     # Library log records (e.g. matplotlib's font cache) would reach stderr through logging's
     # last-resort handler: a successful run prints only its result.
     logging.getLogger().addHandler(logging.NullHandler())
-    parser = build_parser()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        args = parser.parse_args(argv)
-    for name, value in COMMAND_DEFAULTS.items():
-        if not hasattr(args, name):
-            setattr(args, name, value)
+    # The stopping signals' handlers first: parsing already imports the rendering libraries
+    # (to check colours), and Ctrl-C there must be one line too, not their traceback.
     previous = {}
     clear_signals()
     handlers = {signal.SIGTERM: _raise_terminated, signal.SIGHUP: _raise_terminated}
@@ -68,7 +63,15 @@ def main(argv: list[str] | None = None) -> int:
             pass
     unraisable = sys.unraisablehook
     sys.unraisablehook = quiet_unraisable(unraisable)
+    args = None
     try:
+        parser = build_parser()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            args = parser.parse_args(argv)
+        for name, value in COMMAND_DEFAULTS.items():
+            if not hasattr(args, name):
+                setattr(args, name, value)
         with warnings.catch_warnings():
             # A successful run prints only its result: numerical or library warnings are
             # either handled (and reported by the command) or noise. morph's own warnings
@@ -85,8 +88,8 @@ def main(argv: list[str] | None = None) -> int:
             return _broken_pipe()
         return _fail(args, f"{exc.filename or ''}: {exc.strerror or exc}")
     except MemoryError:
-        return _fail(args, f"out of memory; {OUT_OF_MEMORY_HINTS.get(args.command, '')}"
-                     .rstrip("; "))
+        hint = OUT_OF_MEMORY_HINTS.get(getattr(args, "command", None), "")
+        return _fail(args, f"out of memory; {hint}".rstrip("; "))
     except KeyboardInterrupt:
         return _fail(args, "interrupted, no output written", EXIT_INTERRUPTED)
     except Terminated as exc:
@@ -119,8 +122,10 @@ def _show_warning(args, message, category, filename, lineno, file=None, line=Non
 
 
 def _fail(args, message: str, code: int = EXIT_USAGE) -> int:
+    """One line on stderr, naming the command (just ``morph`` if stopped while parsing)."""
+    prog = f"morph {args.command}" if args is not None else "morph"
     try:
-        print(_one_line(f"morph {args.command}: error: {message}"), file=sys.stderr)
+        print(_one_line(f"{prog}: error: {message}"), file=sys.stderr)
     except OSError:
         pass
     return code
