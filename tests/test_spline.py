@@ -361,8 +361,9 @@ def test_so3_transport_by_direction_and_matrices():
 
 @pytest.mark.parametrize("name", ["S2", "Kendall3Dw"])
 def test_threaded_development_equals_the_sequential_one(name, monkeypatch):
-    """The forward and backward developments run in two threads (one BLAS thread each): the
-    same velocities, bit for bit, as one after the other, and no thread left running."""
+    """The forward and backward developments run in two threads (one BLAS thread each) for
+    large data: the same velocities, bit for bit, as one after the other (and as the small
+    data's sequential path), and no thread left running."""
     import threading
     from concurrent.futures import Future
 
@@ -387,7 +388,10 @@ def test_threaded_development_equals_the_sequential_one(name, monkeypatch):
     p = random_points(m, np.random.default_rng(5), 30, 0.3)
     wts = vel.spline_slope_weights(np.arange(31.0), True)
     before = threading.active_count()
+    monkeypatch.setattr(vel, "THREADED_DEVELOPMENT_MIN", 0)  # threads even for small data
     threaded = vel.developed_velocities(m, p, wts, True)
     assert threading.active_count() == before
     monkeypatch.setattr(vel, "ThreadPoolExecutor", InThisThread)
+    np.testing.assert_array_equal(threaded, vel.developed_velocities(m, p, wts, True))
+    monkeypatch.setattr(vel, "THREADED_DEVELOPMENT_MIN", 2**62)  # the sequential path
     np.testing.assert_array_equal(threaded, vel.developed_velocities(m, p, wts, True))

@@ -221,10 +221,17 @@ def developed_velocities(manifold: Manifold, p: np.ndarray, wts: np.ndarray, clo
     # Blocks of points, so that a batch of tangent vectors stays within ~32 MB.
     block = max(1, 2**22 // int(np.prod(manifold.tangent_shape)))
     directions = ((1, nf, fwd, bwd), (-1, nb, bwd, fwd))
+    if p.size < THREADED_DEVELOPMENT_MIN:  # small data: threads would cost more than they save
+        for start in range(0, npts, block):
+            items = np.arange(start, min(start + block, npts))
+            for sign, counts, steps, back in directions:
+                out[items] += _develop(manifold, p, (steps, back), wts, items, counts[items],
+                                       sign, closed)
+        return out
     # The forward and backward developments are independent: in two threads (their batched
     # transports are numpy array passes and BLAS products, which release the GIL), each with
     # one BLAS thread (two threads each oversubscribe the cores: no gain). Crane, 25 keyframes
-    # of 10k vertices, Kendall build: 1.41 -> 1.07 s (benchmarks/RESULTS.md).
+    # of 10k vertices, Kendall build: 1.41 -> 1.13 s (benchmarks/RESULTS.md).
     with blas_threads(1), ThreadPoolExecutor(max_workers=2,
                                              thread_name_prefix="morph-develop") as pool:
         for start in range(0, npts, block):
@@ -234,6 +241,11 @@ def developed_velocities(manifold: Manifold, p: np.ndarray, wts: np.ndarray, clo
                      for sign, counts, steps, back in directions]
             out[items] += parts[0].result() + parts[1].result()
     return out
+
+
+#: Data of at least this many numbers (points times their size) are developed in two threads;
+#: below it the threads' set-up (a few ms, mostly the BLAS thread limit) outweighs the work.
+THREADED_DEVELOPMENT_MIN = 2**16
 
 
 #: Working memory of one block of the framed development (see :func:`_develop_framed`).
