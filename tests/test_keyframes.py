@@ -99,6 +99,10 @@ def test_missing_unreadable_and_too_few(tmp_path, tube_files):
         load_keyframes([paths[0], stl])
     with pytest.raises(KeyframeError, match="at least two keyframes"):
         load_keyframes([paths[0]])
+    # A pattern the shell did not match arrives as one missing path: named as such.
+    with pytest.raises(KeyframeError, match=r"frames/\*\.obj: no such file \(and at least "
+                                            "two keyframes"):
+        load_keyframes([str(tmp_path / "frames/*.obj")])
     with pytest.raises(KeyframeError, match="`faces` is required"):
         load_keyframes([v, v])
     with pytest.raises(KeyframeError, match="at least two keyframes"):

@@ -247,6 +247,13 @@ def load_keyframes(
         vertices, shape_faces, _ = load_gltf_keyframes(items[0])
         items, faces = vertices, shape_faces if faces is None else faces
     if len(items) < 2:
+        # A single path that does not exist is most often a pattern the shell did not match
+        # (``frames/*.obj``): say that, not only how many keyframes arrived.
+        missing = [str(i) for i in items
+                   if isinstance(i, str | os.PathLike) and not Path(i).exists()]
+        if missing:
+            raise KeyframeError(f"{missing[0]}: no such file (and at least two keyframes are "
+                                "needed)")
         raise KeyframeError(f"at least two keyframes are needed, got {len(items)}")
     labels = [Path(i).name if isinstance(i, str | os.PathLike) else f"keyframe {n}"
               for n, i in enumerate(items)]
