@@ -384,6 +384,9 @@ def test_threaded_development_equals_the_sequential_one(name, monkeypatch):
             future.set_result(fn(*args))
             return future
 
+        def map(self, fn, *iterables):
+            return [self.submit(fn, *args).result() for args in zip(*iterables, strict=True)]
+
     m = MANIFOLDS[name]
     p = random_points(m, np.random.default_rng(5), 30, 0.3)
     wts = vel.spline_slope_weights(np.arange(31.0), True)

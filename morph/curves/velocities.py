@@ -15,6 +15,7 @@ curves and blended cubic splines*, J. Math. Imaging Vis. 61 (2019).
 
 from __future__ import annotations
 
+import contextlib
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
@@ -221,25 +222,27 @@ def developed_velocities(manifold: Manifold, p: np.ndarray, wts: np.ndarray, clo
     # Blocks of points, so that a batch of tangent vectors stays within ~32 MB.
     block = max(1, 2**22 // int(np.prod(manifold.tangent_shape)))
     directions = ((1, nf, fwd, bwd), (-1, nb, bwd, fwd))
-    if p.size < THREADED_DEVELOPMENT_MIN:  # small data: threads would cost more than they save
+
+    def develop(items: np.ndarray, direction: tuple) -> np.ndarray:
+        sign, counts, steps, back = direction
+        return _develop(manifold, p, (steps, back), wts, items, counts[items], sign, closed)
+
+    with contextlib.ExitStack() as stack:
+        run = map  # each direction in turn
+        if p.size >= THREADED_DEVELOPMENT_MIN:
+            # The forward and backward developments are independent: in two threads (their
+            # batched transports are numpy array passes and BLAS products, which release the
+            # GIL), each with one BLAS thread (two threads each oversubscribe the cores: no
+            # gain). Crane, 25 keyframes of 10k vertices, Kendall build: 1.41 -> 1.13 s
+            # (benchmarks/RESULTS.md). Small data stay in this thread: the set-up would cost
+            # more than the work.
+            stack.enter_context(blas_threads(1))
+            run = stack.enter_context(ThreadPoolExecutor(
+                max_workers=2, thread_name_prefix="morph-develop")).map
         for start in range(0, npts, block):
             items = np.arange(start, min(start + block, npts))
-            for sign, counts, steps, back in directions:
-                out[items] += _develop(manifold, p, (steps, back), wts, items, counts[items],
-                                       sign, closed)
-        return out
-    # The forward and backward developments are independent: in two threads (their batched
-    # transports are numpy array passes and BLAS products, which release the GIL), each with
-    # one BLAS thread (two threads each oversubscribe the cores: no gain). Crane, 25 keyframes
-    # of 10k vertices, Kendall build: 1.41 -> 1.13 s (benchmarks/RESULTS.md).
-    with blas_threads(1), ThreadPoolExecutor(max_workers=2,
-                                             thread_name_prefix="morph-develop") as pool:
-        for start in range(0, npts, block):
-            items = np.arange(start, min(start + block, npts))
-            parts = [pool.submit(_develop, manifold, p, (steps, back), wts, items,
-                                 counts[items], sign, closed)
-                     for sign, counts, steps, back in directions]
-            out[items] += parts[0].result() + parts[1].result()
+            forward, backward = run(develop, (items, items), directions)
+            out[items] += forward + backward
     return out
 
 
